@@ -66,7 +66,7 @@
 
 use crate::dynamics::{dissipation_gradient, potential_gradient_of, Grad};
 use crate::{DualScalar, EquationsOfMotion, Lagrangian};
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{Const, SMatrix, SVector, U1};
 use num_dual::{Dual, Dual2_64};
 
 /// Positions of the inertial elements of a model as functions of time and the coordinates.
@@ -80,6 +80,69 @@ pub trait Kinematics<const N: usize, const K: usize> {
 
     /// The kinetic coordinates `y(t, q)` (m or rad). Written once, generic over the scalar.
     fn coordinates<D: DualScalar>(&self, t: D, q: &SVector<D, N>) -> SVector<D, K>;
+
+    /// The potential energy `U(t, q)` written through the kinetic coordinates `y` already
+    /// evaluated at `(t, q)`, for a model that can (J).
+    ///
+    /// Gravity is `g Σ mₖ zₖ` over coordinates that [`coordinates`](Self::coordinates) has
+    /// just computed, and springs often see the same geometry. When this returns `Some`,
+    /// [`equations_of_motion`] takes `∂U/∂q` from the dual pass that builds the Jacobian of
+    /// `y`, instead of a separate pass over [`Lagrangian::potential_energy`] that would repeat
+    /// the trigonometry of the positions (on the pile press, a quarter of the cost of the
+    /// terms). It must equal `potential_energy(t, q)`; compare the two paths with
+    /// [`derive_equations_of_motion`](crate::derive_equations_of_motion) in a test. The default,
+    /// `None`, uses `potential_energy`.
+    ///
+    /// ```
+    /// use lagrangian::kinematics::{self, Kinematics};
+    /// use lagrangian::{derive_equations_of_motion, DualScalar, EquationsOfMotion, Lagrangian};
+    /// use nalgebra::{vector, SVector};
+    ///
+    /// /// A pendulum of mass m and length l: the bob's height is y₁.
+    /// struct Pendulum { m: f64, l: f64, g: f64 }
+    ///
+    /// impl Kinematics<1, 2> for Pendulum {
+    ///     fn weights(&self) -> SVector<f64, 2> { vector![self.m, self.m] }
+    ///     fn coordinates<D: DualScalar>(&self, _t: D, q: &SVector<D, 1>) -> SVector<D, 2> {
+    ///         vector![q[0].sin() * self.l, -q[0].cos() * self.l]
+    ///     }
+    ///     fn potential_energy_from_coordinates<D: DualScalar>(
+    ///         &self, _t: D, _q: &SVector<D, 1>, y: &SVector<D, 2>,
+    ///     ) -> Option<D> {
+    ///         Some(y[1] * (self.m * self.g))
+    ///     }
+    /// }
+    ///
+    /// impl Lagrangian<1> for Pendulum {
+    ///     fn kinetic_energy<D: DualScalar>(&self, t: D, q: &SVector<D, 1>, qd: &SVector<D, 1>) -> D {
+    ///         kinematics::kinetic_energy(self, t, q, qd)
+    ///     }
+    ///     fn potential_energy<D: DualScalar>(&self, t: D, q: &SVector<D, 1>) -> D {
+    ///         self.coordinates(t, q)[1] * (self.m * self.g)
+    ///     }
+    ///     fn equations_of_motion(&self, t: f64, q: &SVector<f64, 1>, qd: &SVector<f64, 1>)
+    ///         -> EquationsOfMotion<1> {
+    ///         kinematics::equations_of_motion(self, t, q, qd)
+    ///     }
+    /// }
+    ///
+    /// let p = Pendulum { m: 2.0, l: 0.5, g: 9.81 };
+    /// let (q, qd) = (vector![0.7], vector![1.2]);
+    /// let fast = p.equations_of_motion(0.0, &q, &qd);
+    /// let generic = derive_equations_of_motion(&p, 0.0, &q, &qd);
+    /// // m g l sin θ, from the Jacobian pass and from a pass over potential_energy.
+    /// assert!((fast.potential_gradient[0] - 2.0 * 9.81 * 0.5 * 0.7_f64.sin()).abs() < 1e-13);
+    /// assert!((fast.potential_gradient - generic.potential_gradient).norm() < 1e-13);
+    /// ```
+    fn potential_energy_from_coordinates<D: DualScalar>(
+        &self,
+        t: D,
+        q: &SVector<D, N>,
+        y: &SVector<D, K>,
+    ) -> Option<D> {
+        let _ = (t, q, y);
+        None
+    }
 }
 
 /// Position, velocity and acceleration of every kinetic coordinate at one state.
@@ -118,8 +181,9 @@ where
 }
 
 /// Every term of Lagrange's equations for a model whose kinetic energy is
-/// [`kinetic_energy`]: `M = JᵀWJ` and `h = JᵀWγ` from the positions, `∂U/∂q` and `∂Φ/∂q̇` from
-/// the energies as in the generic path. Use it to override
+/// [`kinetic_energy`]: `M = JᵀWJ` and `h = JᵀWγ` from the positions, `∂U/∂q` from the same
+/// pass when the model provides [`Kinematics::potential_energy_from_coordinates`] (otherwise
+/// from `U` as in the generic path), and `∂Φ/∂q̇` from `Φ`. Use it to override
 /// [`Lagrangian::equations_of_motion`]; see the [module documentation](self).
 pub fn equations_of_motion<M, const N: usize, const K: usize>(
     model: &M,
@@ -139,6 +203,11 @@ where
     // h = Σ wₖ γₖ Jₖᵀ; a coordinate that does not depend on q has no row at all.
     let qs = SVector::<Grad<N>, N>::from_fn(|i, _| Grad::from_re(q[i]).derivative(i));
     let y = model.coordinates(Grad::from_re(t), &qs);
+    let potential_gradient =
+        match model.potential_energy_from_coordinates(Grad::from_re(t), &qs, &y) {
+            Some(u) => u.eps.unwrap_generic(Const::<N>, U1),
+            None => potential_gradient_of(model, t, q),
+        };
     let w = model.weights();
     let mut mass_matrix = SMatrix::<f64, N, N>::zeros();
     let mut velocity_terms = SVector::<f64, N>::zeros();
@@ -162,7 +231,7 @@ where
         mass_matrix,
         velocity_terms,
         dissipation_forces: dissipation_gradient(model, t, q, qd),
-        potential_gradient: potential_gradient_of(model, t, q),
+        potential_gradient,
         generalized_forces: model.generalized_forces(t, q, qd),
     }
 }

@@ -204,8 +204,12 @@ fn structured_derivation_matches_the_generic_one() {
         assert!((fast.mass_matrix - slow.mass_matrix).norm() < 1e-11 * m);
         let h = slow.velocity_terms.norm().max(1.0);
         assert!((fast.velocity_terms - slow.velocity_terms).norm() < 1e-9 * h);
-        // (∂U/∂q and ∂Φ/∂q̇ come from the same first-order pass on both paths: nothing to
-        // compare; the power balance below checks them.)
+        // ∂U/∂q: from the Jacobian pass over the positions (gravity through the bodies'
+        // heights) against a separate pass over potential_energy.
+        let u = slow.potential_gradient.norm();
+        assert!((fast.potential_gradient - slow.potential_gradient).norm() < 1e-11 * u);
+        // (∂Φ/∂q̇ comes from the same first-order pass on both paths: nothing to compare; the
+        // power balance below checks it.)
     }
 }
 

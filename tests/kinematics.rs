@@ -38,6 +38,15 @@ impl Kinematics<4, 7> for SpatialChain {
         );
         vector![x1, y1, z1, x2, y2, z2, q[1]]
     }
+    /// Gravity from the heights in `y`: ∂U/∂q then comes from the Jacobian pass.
+    fn potential_energy_from_coordinates<D: DualScalar>(
+        &self,
+        _t: D,
+        _q: &SVector<D, 4>,
+        y: &SVector<D, 7>,
+    ) -> Option<D> {
+        Some((y[2] * self.m1 + y[5] * self.m2) * self.g)
+    }
 }
 
 impl Lagrangian<4> for SpatialChain {
@@ -107,6 +116,12 @@ proptest! {
         let hs = generic.velocity_terms.abs().max();
         for (a, b) in fast.velocity_terms.iter().zip(generic.velocity_terms.iter()) {
             prop_assert!(close(*a, *b, hs), "h: {a} vs {b}");
+        }
+        // ∂U/∂q from the Jacobian pass against the pass over potential_energy, which writes
+        // the heights out again (the pivot moves: U depends on t as well).
+        let us = generic.potential_gradient.abs().max();
+        for (a, b) in fast.potential_gradient.iter().zip(generic.potential_gradient.iter()) {
+            prop_assert!(close(*a, *b, us), "∂U/∂q: {a} vs {b}");
         }
         // The override is what accelerations uses; its power balance must close.
         let pb = s.power_balance(t, &q, &qd).unwrap();

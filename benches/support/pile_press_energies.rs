@@ -42,17 +42,21 @@ impl Lagrangian<6> for PaperEnergies {
     }
     fn potential_energy<D: DualScalar>(&self, _t: D, q: &SVector<D, 6>) -> D {
         let p = &self.0;
-        let dl = (q[0] * p.r - q[1]) * p.a + p.m4 * p.g / (p.a * p.s1);
-        let dphi = q[4] - q[5] * p.i2;
         let f = -q[1] + p.f_q;
-        dl * dl * (0.5 * p.s1) + dphi * dphi * (0.5 * p.s2)
-            - f * q[2].cos() * q[3].cos() * (p.m4 * p.g)
+        elastic_energy(p, q) - f * q[2].cos() * q[3].cos() * (p.m4 * p.g)
     }
     fn dissipation<D: DualScalar>(&self, _t: D, _q: &SVector<D, 6>, qd: &SVector<D, 6>) -> D {
         let p = &self.0;
         let slip = qd[0] * p.r - qd[1];
         slip * slip * (0.5 * p.a * p.a * p.k)
     }
+}
+
+/// The rope falls and the slewing drive twist of U eq. (19), without the pile's weight.
+fn elastic_energy<D: DualScalar>(p: &Params, q: &SVector<D, 6>) -> D {
+    let dl = (q[0] * p.r - q[1]) * p.a + p.m4 * p.g / (p.a * p.s1);
+    let dphi = q[4] - q[5] * p.i2;
+    dl * dl * (0.5 * p.s1) + dphi * dphi * (0.5 * p.s2)
 }
 
 /// The same machine through `kinematics`: the positions eqs. (2)–(10) and the three rotors as
@@ -87,6 +91,16 @@ impl Kinematics<6, 10> for PaperKinematics {
             q[4],
             q[5],
         ])
+    }
+    /// U eq. (19) with the pile's height −f cos q₃ cos q₄ from `y`, as a hand-written model
+    /// shares it between the kinetic and the potential terms.
+    fn potential_energy_from_coordinates<D: DualScalar>(
+        &self,
+        _t: D,
+        q: &SVector<D, 6>,
+        y: &SVector<D, 10>,
+    ) -> Option<D> {
+        Some(elastic_energy(&self.0, q) + y[6] * (self.0.m4 * self.0.g))
     }
 }
 

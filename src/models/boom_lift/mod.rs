@@ -412,15 +412,21 @@ impl BoomLift {
     /// Potential energy with the commanded cylinder length given: gravity, SD1, levelling,
     /// oil column.
     fn potential_with_command<D: DualScalar>(&self, q: &SVector<D, DOF>, s_cmd: D) -> D {
-        let p = &self.p;
         let bodies = self.bodies(q);
-        let mut gravity = D::zero();
+        let mut weighted_heights = D::zero();
         for (b, pose) in bodies.iter().enumerate() {
-            gravity += pose.y * self.weights[3 * b];
+            weighted_heights += pose.y * self.weights[3 * b];
         }
+        self.potential_at(q, weighted_heights, s_cmd)
+    }
+
+    /// The potential for a given `Σ mᵢ yᵢ` over the bodies (kg·m), which the kinematics path
+    /// has already computed with the positions.
+    fn potential_at<D: DualScalar>(&self, q: &SVector<D, DOF>, weighted_heights: D, s_cmd: D) -> D {
+        let p = &self.p;
         let (s, _) = self.cylinder_length(q[0]);
         let ds = s - s_cmd;
-        gravity * p.gravity
+        weighted_heights * p.gravity
             + q[1] * q[1] * (0.5 * p.telescope.stiffness)
             + q[2] * q[2] * (0.5 * p.levelling.stiffness)
             + ds * ds * (0.5 * self.k_h)
@@ -769,6 +775,20 @@ impl Kinematics<DOF, KINETIC> for BoomLift {
                 _ => pose.angle,
             }
         })
+    }
+
+    /// Gravity from the bodies' heights in `y`, the springs from `q` and the command.
+    fn potential_energy_from_coordinates<D: DualScalar>(
+        &self,
+        t: D,
+        q: &SVector<D, DOF>,
+        y: &SVector<D, KINETIC>,
+    ) -> Option<D> {
+        let mut weighted_heights = D::zero();
+        for b in 0..BODIES {
+            weighted_heights += y[3 * b + 1] * self.weights[3 * b];
+        }
+        Some(self.potential_at(q, weighted_heights, self.commanded_length(t)))
     }
 }
 

@@ -140,6 +140,15 @@ impl PilePress {
         (SVector::zeros(), SVector::zeros())
     }
 
+    /// The potential energy, eqs. (18)–(22), for a given pile height `z4` = Z₄ (eq. (10)):
+    /// rope falls, slewing drive twist and the pile's weight.
+    fn potential_at_height<D: DualScalar>(&self, q: &SVector<D, 6>, z4: D) -> D {
+        let p = &self.p;
+        let dl = self.rope_stretch(q);
+        let dphi = q[4] - q[5] * p.i2;
+        dl * dl * (0.5 * p.s1) + dphi * dphi * (0.5 * p.s2) + z4 * (p.m4 * p.g)
+    }
+
     /// Height of the pile Z₄ = H − f·cos q₃·cos q₄ (eq. (10)) \[m\].
     pub fn pile_height<D: DualScalar>(&self, q: &SVector<D, 6>) -> D {
         -self.rope_length(q) * q[2].cos() * q[3].cos() + self.p.h
@@ -251,6 +260,17 @@ impl Kinematics<6, KINETIC_COORDINATES> for PilePress {
             q[5],
         ])
     }
+
+    /// Eqs. (18)–(22) with the pile height Z₄ of eq. (10) taken from `y`, so that the
+    /// kinematics path gets `∂U/∂q` from its Jacobian pass.
+    fn potential_energy_from_coordinates<D: DualScalar>(
+        &self,
+        _t: D,
+        q: &SVector<D, 6>,
+        y: &SVector<D, 12>,
+    ) -> Option<D> {
+        Some(self.potential_at_height(q, y[8]))
+    }
 }
 
 impl Lagrangian<6> for PilePress {
@@ -260,13 +280,8 @@ impl Lagrangian<6> for PilePress {
     }
 
     /// Eqs. (18)–(22).
-    fn potential_energy<D: DualScalar>(&self, t: D, q: &SVector<D, 6>) -> D {
-        let p = &self.p;
-        let dl = self.rope_stretch(q);
-        let dphi = q[4] - q[5] * p.i2;
-        let _ = t;
-        let z4 = self.pile_height(q);
-        dl * dl * (0.5 * p.s1) + dphi * dphi * (0.5 * p.s2) + z4 * (p.m4 * p.g)
+    fn potential_energy<D: DualScalar>(&self, _t: D, q: &SVector<D, 6>) -> D {
+        self.potential_at_height(q, self.pile_height(q))
     }
 
     /// Eq. (17).
