@@ -79,6 +79,19 @@ fn pile_press(c: &mut Criterion) {
         b.iter(|| structured.dissipation_forces(0.0, black_box(&q), black_box(&qd)))
     });
     g.finish();
+
+    // The solve alone: nalgebra's Cholesky (what the closed form uses) against the whole of
+    // `EquationsOfMotion::accelerations` (finite checks and the crate's own Cholesky).
+    let terms = structured.equations_of_motion(0.0, &q, &qd);
+    let rhs = terms.forcing();
+    let mut g = c.benchmark_group("pile_press_solve");
+    g.bench_function("nalgebra_cholesky", |b| {
+        b.iter(|| nalgebra::Cholesky::new(black_box(terms.mass_matrix)).map(|c| c.solve(&rhs)))
+    });
+    g.bench_function("crate_accelerations_from_terms", |b| {
+        b.iter(|| black_box(&terms).accelerations(0.0))
+    });
+    g.finish();
 }
 
 criterion_group!(benches, pile_press);

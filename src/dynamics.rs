@@ -25,7 +25,8 @@
 //! result is exact up to floating-point rounding: there is no truncation error to tune.
 
 use crate::{DualScalar, Error, Lagrangian};
-use nalgebra::{Cholesky, SMatrix, SVector, U1};
+use crate::spd;
+use nalgebra::{SMatrix, SVector, U1};
 use num_dual::{Dual2Vec, Dual64, DualVec};
 
 /// First-order dual over N variables: gradients.
@@ -92,9 +93,8 @@ impl<const N: usize> EquationsOfMotion<N> {
                 quantity: "forcing Q − h − ∂Φ/∂q̇ − ∂U/∂q (the sum overflows)".into(),
             });
         }
-        let chol =
-            Cholesky::new(self.mass_matrix).ok_or(Error::MassMatrixNotPositiveDefinite { t })?;
-        let qdd = chol.solve(&rhs);
+        let qdd =
+            spd::solve(&self.mass_matrix, &rhs).ok_or(Error::MassMatrixNotPositiveDefinite { t })?;
         if qdd.iter().all(|x| x.is_finite()) {
             Ok(qdd)
         } else {

@@ -64,10 +64,14 @@
 //! assert!((fast.velocity_terms - generic.velocity_terms).norm() < 1e-13);
 //! ```
 
-use crate::dynamics::{dissipation_gradient, potential_gradient_of, Grad};
+use crate::dynamics::{dissipation_gradient, potential_gradient_of};
+use crate::jet::MotionJet;
 use crate::{DualScalar, EquationsOfMotion, Lagrangian};
-use nalgebra::{Const, SMatrix, SVector, U1};
+use nalgebra::{Const, SMatrix, SVector};
 use num_dual::{Dual, Dual2_64};
+
+/// The number of the structured pass: gradient over `q` and two derivatives along the motion.
+type Jet<const N: usize> = MotionJet<f64, Const<N>>;
 
 /// Positions of the inertial elements of a model as functions of time and the coordinates.
 ///
@@ -194,31 +198,30 @@ pub fn equations_of_motion<M, const N: usize, const K: usize>(
 where
     M: Kinematics<N, K> + Lagrangian<N> + ?Sized,
 {
-    // γ = d²y/ds² along the motion (1, q̇).
-    let qs = SVector::<Dual2_64, N>::from_fn(|i, _| Dual2_64::new(q[i], qd[i], 0.0));
-    let gamma = model
-        .coordinates(Dual2_64::new(t, 1.0, 0.0), &qs)
-        .map(|yk| yk.v2);
-    // The rows Jₖ = ∂yₖ/∂q, accumulated straight into M = Σ wₖ JₖᵀJₖ (one triangle) and
-    // h = Σ wₖ γₖ Jₖᵀ; a coordinate that does not depend on q has no row at all.
-    let qs = SVector::<Grad<N>, N>::from_fn(|i, _| Grad::from_re(q[i]).derivative(i));
-    let y = model.coordinates(Grad::from_re(t), &qs);
-    let potential_gradient =
-        match model.potential_energy_from_coordinates(Grad::from_re(t), &qs, &y) {
-            Some(u) => u.eps.unwrap_generic(Const::<N>, U1),
-            None => potential_gradient_of(model, t, q),
-        };
+    // One pass gives both the rows Jₖ = ∂yₖ/∂q and γₖ = d²yₖ/ds² along the motion (1, q̇).
+    let qs = SVector::<Jet<N>, N>::from_fn(|i, _| Jet::variable(q[i], i, qd[i]));
+    let mut tj = Jet::<N>::from_re(t);
+    tj.v1 = 1.0;
+    let y = model.coordinates(tj, &qs);
+    let potential_gradient = match model.potential_energy_from_coordinates(tj, &qs, &y) {
+        Some(u) => u.grad.0,
+        None => potential_gradient_of(model, t, q),
+    };
+    // M = Σ wₖ JₖᵀJₖ (one triangle) and h = Σ wₖ γₖ Jₖᵀ straight from the rows; a coordinate
+    // that does not depend on q (a fixed body) has a zero row and is skipped.
     let w = model.weights();
     let mut mass_matrix = SMatrix::<f64, N, N>::zeros();
     let mut velocity_terms = SVector::<f64, N>::zeros();
     for k in 0..K {
-        if let Some(row) = y[k].eps.0.as_ref() {
-            let weighted = row * w[k];
-            velocity_terms += weighted * gamma[k];
-            for j in 0..N {
-                for i in 0..=j {
-                    mass_matrix[(i, j)] += weighted[i] * row[j];
-                }
+        let row = &y[k].grad.0;
+        if row.iter().all(|x| *x == 0.0) {
+            continue;
+        }
+        let weighted = row * w[k];
+        velocity_terms += weighted * y[k].v2;
+        for j in 0..N {
+            for i in 0..=j {
+                mass_matrix[(i, j)] += weighted[i] * row[j];
             }
         }
     }

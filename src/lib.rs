@@ -64,6 +64,8 @@ mod lagrangian;
 pub mod models;
 #[cfg(feature = "plot")]
 pub mod plot;
+mod jet;
+mod spd;
 
 pub use dynamics::{derive_equations_of_motion, Dynamics, Energy, EquationsOfMotion, PowerBalance};
 pub use error::Error;

@@ -1,0 +1,334 @@
+//! `MotionJet`: one forward pass that carries the gradient with respect to `q` *and* the first
+//! two derivatives along the motion.
+//!
+//! The structured path (`kinematics`) needs, for every kinetic coordinate `y(t, q)`, the
+//! Jacobian row `∂y/∂q` (for `M = JᵀWJ`) and `γ = d²/ds² y(t + s, q + q̇ s)` (for `h = JᵀWγ`).
+//! With num-dual's types that is two passes over the positions, a `DualSVec<f64, N>` and a
+//! `Dual2_64`, each evaluating every sine, cosine and square root of the model again. This
+//! number carries both at once,
+//!
+//! ```text
+//! x = re + Σᵢ gradᵢ εᵢ + v1 δ + ½ v2 δ²,    εᵢεⱼ = εᵢδ = δ³ = 0,
+//! ```
+//!
+//! i.e. a `DualSVec<f64, N>` and a `Dual2_64` sharing their real part: the cross terms
+//! `εᵢδ` that a hyper-dual number would carry are never needed. The gradient is a plain
+//! `SVector` (num-dual's `Derivative` is an `Option` of one, matched at every operation).
+//!
+//! Every operation, comparison, conversion and elementary function comes from num-dual's own
+//! macros (`impl_dual!`, `impl_second_derivatives!`), which write them in terms of
+//! [`MotionJet::chain_rule`] and the product and quotient rules below, exactly as for num-dual's
+//! `Dual2Vec`; `tests/kinematics.rs` compares the path built on it with the generic Hessian
+//! path, and the tests below check each rule against `DualSVec64` and `Dual2_64`.
+
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OVector, Scalar, U1};
+use num_dual::{
+    chain_rule, first, forward_binop, impl_add_sub_rem, impl_assign_ops, impl_comparisons,
+    impl_derivatives, impl_dual, impl_dual_struct, impl_float_const, impl_from_f,
+    impl_from_primitive, impl_inv, impl_iterator, impl_neg, impl_num, impl_scalar_op,
+    impl_second_derivatives, impl_signed, impl_zero_one, second, third, zeroth, DualNum,
+    DualNumFloat, DualStruct,
+};
+use num_traits::{FloatConst, FromPrimitive, Inv, Num, One, Signed, Zero};
+use std::fmt;
+use std::iter::{Product, Sum};
+use std::ops::{
+    Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Rem, RemAssign, Sub, SubAssign,
+};
+
+/// The gradient part of a [`MotionJet`]: a plain vector, with the few operations num-dual's
+/// macros apply to a derivative part (nalgebra has no `vector * &scalar`).
+#[derive(Clone, Debug)]
+pub(crate) struct Gradient<T: Scalar, D: Dim>(pub OVector<T, D>)
+where
+    DefaultAllocator: Allocator<D>;
+
+impl<T: Scalar + Copy, const N: usize> Copy for Gradient<T, nalgebra::Const<N>> {}
+
+impl<T: DualNum, D: Dim> Add<&Gradient<T, D>> for Gradient<T, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    type Output = Self;
+    #[inline]
+    fn add(self, other: &Self) -> Self {
+        Gradient(self.0 + &other.0)
+    }
+}
+
+impl<T: DualNum, D: Dim> Add for Gradient<T, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    type Output = Self;
+    #[inline]
+    fn add(self, other: Self) -> Self {
+        Gradient(self.0 + other.0)
+    }
+}
+
+impl<T: DualNum, D: Dim> Sub<&Gradient<T, D>> for Gradient<T, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    type Output = Self;
+    #[inline]
+    fn sub(self, other: &Self) -> Self {
+        Gradient(self.0 - &other.0)
+    }
+}
+
+impl<T: DualNum, D: Dim> Sub for Gradient<T, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    type Output = Self;
+    #[inline]
+    fn sub(self, other: Self) -> Self {
+        Gradient(self.0 - other.0)
+    }
+}
+
+impl<T: DualNum, D: Dim> Neg for Gradient<T, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    type Output = Self;
+    #[inline]
+    fn neg(self) -> Self {
+        Gradient(-self.0)
+    }
+}
+
+impl<T: DualNum, D: Dim> AddAssign for Gradient<T, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    #[inline]
+    fn add_assign(&mut self, other: Self) {
+        self.0 += other.0;
+    }
+}
+
+impl<T: DualNum, D: Dim> SubAssign for Gradient<T, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    #[inline]
+    fn sub_assign(&mut self, other: Self) {
+        self.0 -= other.0;
+    }
+}
+
+impl<T: DualNum, D: Dim> MulAssign<T> for Gradient<T, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    #[inline]
+    fn mul_assign(&mut self, factor: T) {
+        self.0 *= factor;
+    }
+}
+
+impl<T: DualNum, D: Dim> DivAssign<T> for Gradient<T, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    #[inline]
+    fn div_assign(&mut self, divisor: T) {
+        self.0 /= divisor;
+    }
+}
+
+impl<T: DualNum, D: Dim> Mul<T> for Gradient<T, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    type Output = Self;
+    #[inline]
+    fn mul(self, factor: T) -> Self {
+        Gradient(self.0 * factor)
+    }
+}
+
+impl<T: DualNum, D: Dim> Mul<&T> for Gradient<T, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    type Output = Self;
+    #[inline]
+    fn mul(self, factor: &T) -> Self {
+        Gradient(self.0 * factor.clone())
+    }
+}
+
+impl<T: DualNum, D: Dim> Mul<T> for &Gradient<T, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    type Output = Gradient<T, D>;
+    #[inline]
+    fn mul(self, factor: T) -> Gradient<T, D> {
+        Gradient(&self.0 * factor)
+    }
+}
+
+/// A number with a gradient over `q` (`grad`) and the first and second derivative along one
+/// direction (`v1`, `v2`). See the [module documentation](self).
+#[derive(Clone, Debug)]
+pub(crate) struct MotionJet<T: Scalar, D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// Value.
+    pub re: T,
+    /// `∂/∂qᵢ`.
+    pub grad: Gradient<T, D>,
+    /// `d/ds` along the direction.
+    pub v1: T,
+    /// `d²/ds²` along the direction.
+    pub v2: T,
+}
+
+impl<T: Scalar + Copy, const N: usize> Copy for MotionJet<T, nalgebra::Const<N>> {}
+
+impl<T: DualNum, D: Dim> MotionJet<T, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// From its parts.
+    #[inline]
+    pub fn new(re: T, grad: Gradient<T, D>, v1: T, v2: T) -> Self {
+        Self { re, grad, v1, v2 }
+    }
+
+    /// A constant. The gradient has the dimension's compile-time length (only `Const<N>` is
+    /// used in this crate; a `Dyn` dimension would give an empty gradient).
+    #[inline]
+    pub fn from_re(re: T) -> Self {
+        let n = D::try_to_usize().unwrap_or(0);
+        Self::new(
+            re,
+            Gradient(OVector::zeros_generic(D::from_usize(n), U1)),
+            T::zero(),
+            T::zero(),
+        )
+    }
+
+    /// `f(x)` from `f(re)`, `f′(re)`, `f″(re)`.
+    #[inline]
+    fn chain_rule(&self, f0: T, f1: T, f2: T) -> Self {
+        Self::new(
+            f0,
+            &self.grad * f1.clone(),
+            self.v1.clone() * f1.clone(),
+            self.v2.clone() * f1 + self.v1.clone() * self.v1.clone() * f2,
+        )
+    }
+}
+
+impl<T: DualNum, const N: usize> MotionJet<T, nalgebra::Const<N>> {
+    /// The variable `qᵢ = re` moving at `rate` along the direction: `grad = eᵢ`, `v1 = rate`.
+    #[inline]
+    pub fn variable(re: T, index: usize, rate: T) -> Self {
+        let mut x = Self::from_re(re);
+        x.grad.0[index] = T::one();
+        x.v1 = rate;
+        x
+    }
+}
+
+/* product rule */
+impl<T: DualNum, D: Dim> Mul<&MotionJet<T, D>> for &MotionJet<T, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    type Output = MotionJet<T, D>;
+    #[inline]
+    fn mul(self, other: &MotionJet<T, D>) -> MotionJet<T, D> {
+        let two = T::one() + T::one();
+        MotionJet::new(
+            self.re.clone() * other.re.clone(),
+            &self.grad * other.re.clone() + &other.grad * self.re.clone(),
+            self.v1.clone() * other.re.clone() + other.v1.clone() * self.re.clone(),
+            self.v2.clone() * other.re.clone()
+                + self.v1.clone() * other.v1.clone() * two
+                + other.v2.clone() * self.re.clone(),
+        )
+    }
+}
+
+/* quotient rule */
+impl<T: DualNum, D: Dim> Div<&MotionJet<T, D>> for &MotionJet<T, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    type Output = MotionJet<T, D>;
+    #[inline]
+    fn div(self, other: &MotionJet<T, D>) -> MotionJet<T, D> {
+        let inv = other.re.recip();
+        let inv2 = inv.clone() * inv.clone();
+        let two = T::one() + T::one();
+        MotionJet::new(
+            self.re.clone() * inv.clone(),
+            (&self.grad * other.re.clone() - &other.grad * self.re.clone()) * inv2.clone(),
+            (self.v1.clone() * other.re.clone() - other.v1.clone() * self.re.clone())
+                * inv2.clone(),
+            self.v2.clone() * inv.clone()
+                - (other.v2.clone() * self.re.clone()
+                    + self.v1.clone() * other.v1.clone() * two.clone())
+                    * inv2.clone()
+                + other.v1.clone() * other.v1.clone() * (two * self.re.clone() * inv2 * inv),
+        )
+    }
+}
+
+impl<T: DualNum, D: Dim> fmt::Display for MotionJet<T, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        write!(f, "{} + {:?}ε + {}δ + ½{}δ²", self.re, self.grad.0.as_slice(), self.v1, self.v2)
+    }
+}
+
+impl_second_derivatives!(MotionJet, [grad, v1, v2], [D], [D]);
+impl_dual!(MotionJet, [grad, v1, v2], [D], [D]);
+
+#[cfg(test)]
+mod tests {
+    use super::MotionJet;
+    use nalgebra::{Const, SVector};
+    use num_dual::{Dual2_64, DualNum, DualSVec64};
+
+    type Jet = MotionJet<f64, Const<2>>;
+
+    /// A function with every kind of operation the models use.
+    fn f<D: DualNum<Primitive = f64> + Copy>(x: D, y: D) -> D {
+        let (s, c) = (x * y).sin_cos();
+        (s * x + c / (y * y + 1.5)).sqrt() * (x - y).exp() + (y * 3.0).atan2(x + 2.0)
+            - x.powi(3) * 0.25
+            + (y * y + 2.0).ln() / x.cosh()
+            + x.tanh() * y.powf(2.5)
+    }
+
+    #[test]
+    fn agrees_with_num_dual_gradient_and_directional_second_derivative() {
+        for &(x, y, vx, vy) in &[(0.3, 0.7, 1.1, -0.4), (1.2, 0.2, -0.5, 2.0), (0.05, 1.9, 3.0, 0.1)]
+        {
+            let jet = f(Jet::variable(x, 0, vx), Jet::variable(y, 1, vy));
+            let grad = f(
+                DualSVec64::<2>::from_re(x).derivative(0),
+                DualSVec64::<2>::from_re(y).derivative(1),
+            );
+            let along = f(Dual2_64::new(x, vx, 0.0), Dual2_64::new(y, vy, 0.0));
+            let g: SVector<f64, 2> = grad.eps.unwrap_generic(Const::<2>, nalgebra::U1);
+            let scale = 1.0 + along.v2.abs();
+            assert!((jet.re - along.re).abs() < 1e-14 * scale, "{jet} vs {along}");
+            assert!((jet.grad.0 - g).norm() < 1e-13 * (1.0 + g.norm()), "{jet} vs {grad}");
+            assert!((jet.v1 - along.v1).abs() < 1e-13 * scale, "{jet} vs {along}");
+            assert!((jet.v2 - along.v2).abs() < 1e-13 * scale, "{jet} vs {along}");
+        }
+    }
+}

@@ -1,0 +1,115 @@
+//! Solving `M x = b` for a small symmetric positive definite `M` of fixed size.
+//!
+//! nalgebra's `Cholesky` is generic over storage and dimension and, for the 6 × 6 mass matrix of
+//! the pile press, takes about 170 ns to factorise and solve — three quarters of a hand-derived
+//! right-hand side. The LDLᵀ loops below, on a stack copy with the
+//! dimension known at compile time, do the same arithmetic in a fraction of that (measured in
+//! `benches/pile_press.rs`, group `pile_press_solve`). Only the lower triangle of `M` is read.
+
+use nalgebra::{SMatrix, SVector};
+
+/// `x = M⁻¹ b` by `M = L D Lᵀ` (unit lower `L`, diagonal `D`), or `None` if a pivot is not
+/// positive (M not positive definite, or NaN in it).
+///
+/// `LDLᵀ` rather than `LLᵀ`: no square roots, and the two triangular solves need no division;
+/// the factorisation is a chain of dependent operations, so every operation off the chain counts.
+#[inline]
+pub(crate) fn solve<const N: usize>(
+    m: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+) -> Option<SVector<f64, N>> {
+    // l[(i, j)] for i > j; the diagonal holds D and the strict upper triangle is never read.
+    let mut l = *m;
+    let mut inv_d = [0.0; N];
+    let mut ld = [0.0; N];
+    for j in 0..N {
+        let mut pivot = l[(j, j)];
+        for k in 0..j {
+            ld[k] = l[(j, k)] * l[(k, k)];
+            pivot -= l[(j, k)] * ld[k];
+        }
+        // `!(pivot > 0)` also refuses NaN.
+        if !(pivot > 0.0) {
+            return None;
+        }
+        l[(j, j)] = pivot;
+        inv_d[j] = 1.0 / pivot;
+        for i in j + 1..N {
+            let mut s = l[(i, j)];
+            for k in 0..j {
+                s -= l[(i, k)] * ld[k];
+            }
+            l[(i, j)] = s * inv_d[j];
+        }
+    }
+    // L z = b, then Lᵀ x = D⁻¹ z.
+    let mut x = *b;
+    for i in 0..N {
+        let mut s = x[i];
+        for k in 0..i {
+            s -= l[(i, k)] * x[k];
+        }
+        x[i] = s;
+    }
+    for i in (0..N).rev() {
+        let mut s = x[i] * inv_d[i];
+        for k in i + 1..N {
+            s -= l[(k, i)] * x[k];
+        }
+        x[i] = s;
+    }
+    Some(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::solve;
+    use nalgebra::{Cholesky, SMatrix, SVector};
+    use proptest::prelude::*;
+
+    /// An SPD matrix `AᵀA + εI` from arbitrary entries, and a right-hand side.
+    fn spd<const N: usize>(a: &[f64], b: &[f64]) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+        let a = SMatrix::<f64, N, N>::from_iterator(a.iter().copied());
+        (
+            a.transpose() * a + SMatrix::identity() * 1e-3,
+            SVector::<f64, N>::from_iterator(b.iter().copied()),
+        )
+    }
+
+    proptest! {
+        /// The residual `M x − b` is at rounding level, and x equals nalgebra's Cholesky solve.
+        #[test]
+        fn solves_spd_systems(
+            a in prop::collection::vec(-3.0..3.0f64, 36),
+            b in prop::collection::vec(-10.0..10.0f64, 6),
+        ) {
+            let (m, b) = spd::<6>(&a, &b);
+            let x = solve(&m, &b).expect("SPD");
+            let reference = Cholesky::new(m).expect("SPD").solve(&b);
+            let cond = m.norm() * m.try_inverse().expect("SPD").norm();
+            prop_assert!((m * x - b).norm() <= 1e-13 * cond * (b.norm() + m.norm() * x.norm()));
+            prop_assert!((x - reference).norm() <= 1e-12 * cond * reference.norm());
+        }
+    }
+
+    #[test]
+    fn one_by_one_and_three_by_three_closed_forms() {
+        let x = solve(&SMatrix::<f64, 1, 1>::new(4.0), &SVector::<f64, 1>::new(2.0)).unwrap();
+        assert_eq!(x[0], 0.5);
+        // M = [[4, 2, 0], [2, 5, 1], [0, 1, 2]], x = (1, −1, 2) ⇒ b = M x.
+        let m = SMatrix::<f64, 3, 3>::new(4.0, 2.0, 0.0, 2.0, 5.0, 1.0, 0.0, 1.0, 2.0);
+        let x = solve(&m, &SVector::<f64, 3>::new(2.0, -1.0, 3.0)).unwrap();
+        assert!((x - SVector::<f64, 3>::new(1.0, -1.0, 2.0)).norm() < 1e-15);
+    }
+
+    #[test]
+    fn refuses_indefinite_singular_and_nan_matrices() {
+        let indefinite = SMatrix::<f64, 2, 2>::new(1.0, 2.0, 2.0, 1.0);
+        let singular = SMatrix::<f64, 2, 2>::new(1.0, 1.0, 1.0, 1.0);
+        let nan = SMatrix::<f64, 2, 2>::new(f64::NAN, 0.0, 0.0, 1.0);
+        let b = SVector::<f64, 2>::new(1.0, 1.0);
+        for m in [indefinite, singular, nan, SMatrix::zeros()] {
+            assert_eq!(solve(&m, &b), None, "{m}");
+        }
+    }
+}
