@@ -1,7 +1,15 @@
 //! Cost of `accelerations`: the generic AD path (Hessian of T), the structured `kinematics` path
 //! (positions with duals), and a hand-derived closed form, on planar pendulum chains.
 //!
-//! Run: `cargo bench --bench accelerations`.
+//! Chains of N = 2, 4, 8, 16, 32, all three paths at every N. N = 32 is cheap to build: on the
+//! shared 2-core machine the bench crate compiled in 6.4–6.6 s with N ≤ 16 and 7.4 s with N = 32
+//! (`touch benches/accelerations.rs && time cargo bench --bench accelerations --no-run`, the
+//! library already built), although the generic path's `Dual2SVec<f64, 32>` carries a 32 × 32
+//! Hessian (8 KiB) in every value. The run needs between 768 KiB and 1 MiB of stack
+//! (`ulimit -s`), within the 8 MiB of the main thread and the 2 MiB of a spawned one.
+//!
+//! Run: `cargo bench --bench accelerations`, then `python3 benches/scaling_fit.py` for the table
+//! and the growth exponents.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use lagrangian::kinematics::{self, Kinematics};
@@ -103,6 +111,7 @@ chain_impls!(2, 4);
 chain_impls!(4, 8);
 chain_impls!(8, 16);
 chain_impls!(16, 32);
+chain_impls!(32, 64);
 
 /// The textbook closed form of an N-chain: Mᵢⱼ = μᵢⱼ lᵢlⱼ cos(θᵢ − θⱼ),
 /// hᵢ = Σⱼ μᵢⱼ lᵢlⱼ sin(θᵢ − θⱼ) θ̇ⱼ², ∂U/∂θᵢ = μᵢᵢ g lᵢ sin θᵢ with μᵢⱼ = Σₖ≥max(i,j) mₖ.
@@ -178,6 +187,7 @@ fn chains(c: &mut Criterion) {
     bench_n!(group, 4);
     bench_n!(group, 8);
     bench_n!(group, 16);
+    bench_n!(group, 32);
     group.finish();
 }
 
