@@ -1,11 +1,11 @@
 //! Cost of `accelerations`: the generic AD path (Hessian of T), the structured `kinematics` path
 //! (positions with duals), and a hand-derived closed form, on planar pendulum chains.
 //!
-//! Chains of N = 2, 4, 8, 16, 32, all three paths at every N. N = 32 is cheap to build: on the
-//! shared 2-core machine the bench crate compiled in 6.4–6.6 s with N ≤ 16 and 7.4 s with N = 32
-//! (`touch benches/accelerations.rs && time cargo bench --bench accelerations --no-run`, the
-//! library already built), although the generic path's `Dual2SVec<f64, 32>` carries a 32 × 32
-//! Hessian (8 KiB) in every value. The run needs between 768 KiB and 1 MiB of stack
+//! Chains of N = 2, 4, 8, 16, 32, all three paths at every N. N = 32 is cheap to build although
+//! the generic path's `Dual2SVec<f64, 32>` carries a 32 × 32 Hessian (8 KiB) in every value: on
+//! the shared 2-core machine, alternating the two versions of this file, the bench crate compiled
+//! in 3.8–4.2 s with N ≤ 16 and 4.7–5.7 s with N = 32 (`cargo bench --bench accelerations
+//! --no-run` after a change to this file, the library already built). The run needs between 768 KiB and 1 MiB of stack
 //! (`ulimit -s`), within the 8 MiB of the main thread and the 2 MiB of a spawned one.
 //!
 //! Run: `cargo bench --bench accelerations`, then `python3 benches/scaling_fit.py` for the table
