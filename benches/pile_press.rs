@@ -13,7 +13,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use energies::{PaperEnergies, PaperKinematics};
 use lagrangian::kinematics::{self, Kinematics};
 use lagrangian::num_dual::DualVec;
-use lagrangian::{Dynamics, Lagrangian};
+use lagrangian::{Dynamics, EquationsOfMotion, Lagrangian};
 use nalgebra::{vector, Const, SVector};
 use std::hint::black_box;
 
@@ -42,6 +42,21 @@ fn pile_press(c: &mut Criterion) {
     g.bench_function("closed_form", |b| {
         b.iter(|| closed_form::accelerations(&p, black_box(&q), black_box(&qd), &zero))
     });
+    // The same hand-derived terms through the crate's own solve (finite checks and LDLᵀ), so
+    // that the ratio measures the derivation alone.
+    g.bench_function("closed_form_crate_solve", |b| {
+        b.iter(|| {
+            let t = closed_form::terms(&p, black_box(&q), black_box(&qd));
+            EquationsOfMotion {
+                mass_matrix: t.mass_matrix,
+                velocity_terms: t.velocity_terms,
+                dissipation_forces: t.dissipation_forces,
+                potential_gradient: t.potential_gradient,
+                generalized_forces: zero,
+            }
+            .accelerations(0.0)
+        })
+    });
     g.finish();
 
     // The terms of the equations alone, without the solve, to see where the time goes.
@@ -57,7 +72,9 @@ fn pile_press(c: &mut Criterion) {
     });
     g.finish();
 
-    // The dual passes of the structured path one by one.
+    // The passes one by one. The structured path makes one `MotionJet` pass over the positions
+    // (J, γ and ∂U/∂q together) and the ∂Φ/∂q̇ pass; the first two rows are the two num-dual
+    // passes it replaces, the third the pass over U it saves.
     type Grad = DualVec<f64, Const<6>>;
     let mut g = c.benchmark_group("pile_press_passes");
     g.bench_function("jacobian_of_positions", |b| {

@@ -24,8 +24,8 @@
 //! `∂²T/∂q̇∂q`. Dual numbers propagate derivatives by the chain rule to machine precision, so the
 //! result is exact up to floating-point rounding: there is no truncation error to tune.
 
-use crate::{DualScalar, Error, Lagrangian};
 use crate::spd;
+use crate::{DualScalar, Error, Lagrangian};
 use nalgebra::{SMatrix, SVector, U1};
 use num_dual::{Dual2Vec, Dual64, DualVec};
 
@@ -93,8 +93,8 @@ impl<const N: usize> EquationsOfMotion<N> {
                 quantity: "forcing Q − h − ∂Φ/∂q̇ − ∂U/∂q (the sum overflows)".into(),
             });
         }
-        let qdd =
-            spd::solve(&self.mass_matrix, &rhs).ok_or(Error::MassMatrixNotPositiveDefinite { t })?;
+        let qdd = spd::solve(&self.mass_matrix, &rhs)
+            .ok_or(Error::MassMatrixNotPositiveDefinite { t })?;
         if qdd.iter().all(|x| x.is_finite()) {
             Ok(qdd)
         } else {

@@ -289,7 +289,14 @@ where
     DefaultAllocator: Allocator<D>,
 {
     fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        write!(f, "{} + {:?}ε + {}δ + ½{}δ²", self.re, self.grad.0.as_slice(), self.v1, self.v2)
+        write!(
+            f,
+            "{} + {:?}ε + {}δ + ½{}δ²",
+            self.re,
+            self.grad.0.as_slice(),
+            self.v1,
+            self.v2
+        )
     }
 }
 
@@ -315,8 +322,11 @@ mod tests {
 
     #[test]
     fn agrees_with_num_dual_gradient_and_directional_second_derivative() {
-        for &(x, y, vx, vy) in &[(0.3, 0.7, 1.1, -0.4), (1.2, 0.2, -0.5, 2.0), (0.05, 1.9, 3.0, 0.1)]
-        {
+        for &(x, y, vx, vy) in &[
+            (0.3, 0.7, 1.1, -0.4),
+            (1.2, 0.2, -0.5, 2.0),
+            (0.05, 1.9, 3.0, 0.1),
+        ] {
             let jet = f(Jet::variable(x, 0, vx), Jet::variable(y, 1, vy));
             let grad = f(
                 DualSVec64::<2>::from_re(x).derivative(0),
@@ -325,10 +335,22 @@ mod tests {
             let along = f(Dual2_64::new(x, vx, 0.0), Dual2_64::new(y, vy, 0.0));
             let g: SVector<f64, 2> = grad.eps.unwrap_generic(Const::<2>, nalgebra::U1);
             let scale = 1.0 + along.v2.abs();
-            assert!((jet.re - along.re).abs() < 1e-14 * scale, "{jet} vs {along}");
-            assert!((jet.grad.0 - g).norm() < 1e-13 * (1.0 + g.norm()), "{jet} vs {grad}");
-            assert!((jet.v1 - along.v1).abs() < 1e-13 * scale, "{jet} vs {along}");
-            assert!((jet.v2 - along.v2).abs() < 1e-13 * scale, "{jet} vs {along}");
+            assert!(
+                (jet.re - along.re).abs() < 1e-14 * scale,
+                "{jet} vs {along}"
+            );
+            assert!(
+                (jet.grad.0 - g).norm() < 1e-13 * (1.0 + g.norm()),
+                "{jet} vs {grad}"
+            );
+            assert!(
+                (jet.v1 - along.v1).abs() < 1e-13 * scale,
+                "{jet} vs {along}"
+            );
+            assert!(
+                (jet.v2 - along.v2).abs() < 1e-13 * scale,
+                "{jet} vs {along}"
+            );
         }
     }
 }

@@ -207,21 +207,29 @@ where
         Some(u) => u.grad.0,
         None => potential_gradient_of(model, t, q),
     };
-    // M = Σ wₖ JₖᵀJₖ (one triangle) and h = Σ wₖ γₖ Jₖᵀ straight from the rows; a coordinate
-    // that does not depend on q (a fixed body) has a zero row and is skipped.
+    // M = Σ wₖ JₖᵀJₖ (upper triangle) and h = Σ wₖ γₖ Jₖᵀ straight from the rows.
     let w = model.weights();
     let mut mass_matrix = SMatrix::<f64, N, N>::zeros();
     let mut velocity_terms = SVector::<f64, N>::zeros();
+    let mut nonzero = [0usize; N];
     for k in 0..K {
         let row = &y[k].grad.0;
-        if row.iter().all(|x| *x == 0.0) {
-            continue;
+        // Machine positions depend on few coordinates each (a rotor on one, a point on the
+        // boom on the joints below it), so the products are taken over the non-zero entries
+        // only; the pattern is the same at every call, so the branches predict.
+        let mut count = 0;
+        for (i, &x) in row.iter().enumerate() {
+            if x != 0.0 {
+                nonzero[count] = i;
+                count += 1;
+            }
         }
-        let weighted = row * w[k];
-        velocity_terms += weighted * y[k].v2;
-        for j in 0..N {
-            for i in 0..=j {
-                mass_matrix[(i, j)] += weighted[i] * row[j];
+        for a in 0..count {
+            let i = nonzero[a];
+            let weighted = row[i] * w[k];
+            velocity_terms[i] += weighted * y[k].v2;
+            for &j in &nonzero[..=a] {
+                mass_matrix[(j, i)] += weighted * row[j];
             }
         }
     }

@@ -59,12 +59,12 @@ pub mod analysis;
 mod dynamics;
 mod error;
 pub mod integrate;
+mod jet;
 pub mod kinematics;
 mod lagrangian;
 pub mod models;
 #[cfg(feature = "plot")]
 pub mod plot;
-mod jet;
 mod spd;
 
 pub use dynamics::{derive_equations_of_motion, Dynamics, Energy, EquationsOfMotion, PowerBalance};

@@ -28,8 +28,8 @@ pub(crate) fn solve<const N: usize>(
             ld[k] = l[(j, k)] * l[(k, k)];
             pivot -= l[(j, k)] * ld[k];
         }
-        // `!(pivot > 0)` also refuses NaN.
-        if !(pivot > 0.0) {
+        // Also refuses NaN, for which every comparison is false.
+        if pivot.is_nan() || pivot <= 0.0 {
             return None;
         }
         l[(j, j)] = pivot;
@@ -94,7 +94,11 @@ mod tests {
 
     #[test]
     fn one_by_one_and_three_by_three_closed_forms() {
-        let x = solve(&SMatrix::<f64, 1, 1>::new(4.0), &SVector::<f64, 1>::new(2.0)).unwrap();
+        let x = solve(
+            &SMatrix::<f64, 1, 1>::new(4.0),
+            &SVector::<f64, 1>::new(2.0),
+        )
+        .unwrap();
         assert_eq!(x[0], 0.5);
         // M = [[4, 2, 0], [2, 5, 1], [0, 1, 2]], x = (1, −1, 2) ⇒ b = M x.
         let m = SMatrix::<f64, 3, 3>::new(4.0, 2.0, 0.0, 2.0, 5.0, 1.0, 0.0, 1.0, 2.0);
