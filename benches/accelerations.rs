@@ -14,7 +14,7 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use lagrangian::kinematics::{self, Kinematics};
 use lagrangian::{DualScalar, Dynamics, EquationsOfMotion, Lagrangian};
-use nalgebra::{Cholesky, SMatrix, SVector};
+use nalgebra::{SMatrix, SVector};
 use std::hint::black_box;
 
 /// A planar chain of `N` point masses on massless links, angles from the downward vertical.
@@ -140,9 +140,17 @@ fn closed_form<const N: usize>(
         }
         rhs[i] -= tail[i] * c.g * c.l[i] * s[i];
     }
-    Cholesky::new(m)
-        .expect("chain mass matrix is SPD")
-        .solve(&rhs)
+    // Through the crate's own solve (finite checks and LDLᵀ), as the AD paths, so that the
+    // ratios measure the derivation alone.
+    EquationsOfMotion {
+        mass_matrix: m,
+        velocity_terms: SVector::zeros(),
+        dissipation_forces: SVector::zeros(),
+        potential_gradient: SVector::zeros(),
+        generalized_forces: rhs,
+    }
+    .accelerations(0.0)
+    .expect("chain mass matrix is SPD")
 }
 
 fn state<const N: usize>() -> (SVector<f64, N>, SVector<f64, N>) {

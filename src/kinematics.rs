@@ -18,10 +18,13 @@
 //! ```
 //!
 //! (The terms `J̇ᵀ W ẏ` of `d/dt ∂T/∂q̇` and `∂T/∂q = (∂ẏ/∂q)ᵀ W ẏ` cancel, because
-//! `J̇ = ∂ẏ/∂q`.) Two dual passes over `y` give everything: a `DualSVec<f64, N>` over `q` for `J`,
-//! and a scalar second-order `Dual2_64` along the motion `(1, q̇)` for `ẏ` and `γ`. That is far
-//! cheaper than the Hessian of `T` and just as exact, and the same `ÿ` gives the d'Alembert
-//! forces `wₖ ÿₖ` for support reactions.
+//! `J̇ = ∂ẏ/∂q`.) One forward pass over `y` gives both `J` and `γ`: the crate evaluates the
+//! positions with a number that carries the gradient over `q` and the first two derivatives
+//! along the motion `(1, q̇)` at once (num-dual's `DualSVec<f64, N>` and `Dual2_64` would take
+//! two passes, each repeating the trigonometry of the positions). That is far cheaper than the
+//! Hessian of `T` and just as exact, and the same `ÿ` gives the d'Alembert forces `wₖ ÿₖ` for
+//! support reactions. A model that writes `U` through the same coordinates
+//! ([`Kinematics::potential_energy_from_coordinates`]) gets `∂U/∂q` from that pass as well.
 //!
 //! A model implements [`Kinematics`] and then, in its [`Lagrangian`] impl, forwards
 //! `kinetic_energy` to [`kinetic_energy`] and overrides `equations_of_motion` with

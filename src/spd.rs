@@ -1,10 +1,12 @@
-//! Solving `M x = b` for a small symmetric positive definite `M` of fixed size.
+//! Solving `M x = b` for a symmetric positive definite `M` of fixed size.
 //!
-//! nalgebra's `Cholesky` is generic over storage and dimension and, for the 6 × 6 mass matrix of
-//! the pile press, takes about 170 ns to factorise and solve — three quarters of a hand-derived
-//! right-hand side. The LDLᵀ loops below, on a stack copy with the
-//! dimension known at compile time, do the same arithmetic in a fraction of that (measured in
-//! `benches/pile_press.rs`, group `pile_press_solve`). Only the lower triangle of `M` is read.
+//! For the small mass matrices of machine models the factorisation is a chain of dependent
+//! operations (each pivot waits for the previous one), so what counts is the length of that
+//! chain. The `LDLᵀ` loops below, on a stack copy with the dimension known at compile time, need
+//! no square roots and no divisions in the triangular solves; on the pile press's 6 × 6 matrix
+//! they take 128–137 ns with the finite checks of `accelerations`, against 200–217 ns for
+//! `nalgebra::Cholesky` alone (`benches/pile_press.rs`, group `pile_press_solve`). Only the
+//! lower triangle of `M` is read.
 
 use nalgebra::{SMatrix, SVector};
 
@@ -115,5 +117,9 @@ mod tests {
         for m in [indefinite, singular, nan, SMatrix::zeros()] {
             assert_eq!(solve(&m, &b), None, "{m}");
         }
+        // A larger matrix whose last pivot fails.
+        let mut big = SMatrix::<f64, 20, 20>::identity();
+        big[(19, 19)] = -1.0;
+        assert_eq!(solve(&big, &SVector::zeros()), None);
     }
 }

@@ -953,13 +953,15 @@ fn excess_energy<L: Lagrangian<N>, const N: usize>(
 /// against a 3.3e7 N/m oil column) in coordinates of order 0.1–1, so the error control, which
 /// is relative to |q| and absolute at 1e-10, allows errors of ~1e-8 of the *oscillation*
 /// per step, over ~10⁴ steps. The measured drift relative to the energy of the motion is up
-/// to ~2e-7 (tightening atol to 1e-13 brings it to ~1e-8; see docs/testing.md). What this
-/// property asserts instead: the drift stays below 1e-6, and it is integration error — it
-/// falls by more than 10 when the tolerances are tightened from 1e-8 to 1e-10 — not a
-/// non-conservative term left in the conservative variant, which would not converge away.
+/// to ~5e-7, and it falls in proportion to the tolerance. What this property asserts
+/// instead: the drift stays below 1e-6 at 1e-10; it is integration error — it falls by more
+/// than 10 when the tolerances are tightened from 1e-8 to 1e-10 — not a non-conservative
+/// term left in the conservative variant, which would not converge away; and at
+/// rtol = atol = 1e-12 it is below the issue's 1e-8 (see docs/testing.md).
 #[test]
 fn boom_lift_dopri5_conserves_energy() {
     let ratio = Cell::new(f64::INFINITY);
+    let tightest = Cell::new(0.0_f64);
     run(
         "boom lift (conservative), Dopri5 1e-10, 20 s",
         "relative drift",
@@ -978,7 +980,7 @@ fn boom_lift_dopri5_conserves_energy() {
                 prop_assert_eq!(sol.stop, StopReason::Finished);
                 Ok(relative_energy_drift(&m, &sol, u_eq))
             };
-            let (fine, coarse) = (drift(1e-10)?, drift(1e-8)?);
+            let (fine, coarse, tight) = (drift(1e-10)?, drift(1e-8)?, drift(1e-12)?);
             prop_assert!(fine < 1e-6, "relative energy drift {:e} at 1e-10", fine);
             prop_assert!(
                 coarse > 10.0 * fine,
@@ -986,13 +988,18 @@ fn boom_lift_dopri5_conserves_energy() {
                 coarse,
                 fine
             );
+            // The issue's 1e-8, two decades of tolerance further on.
+            prop_assert!(tight < 1e-8, "relative energy drift {:e} at 1e-12", tight);
             ratio.set(ratio.get().min(coarse / fine));
+            tightest.set(tightest.get().max(tight));
             Ok(fine)
         },
     );
     eprintln!(
-        "[figure] boom lift: smallest drift ratio (tol 1e-8)/(tol 1e-10) = {:.1}",
-        ratio.get()
+        "[figure] boom lift: smallest drift ratio (tol 1e-8)/(tol 1e-10) = {:.1}; worst drift \
+         at rtol = atol = 1e-12: {:.2e}",
+        ratio.get(),
+        tightest.get()
     );
 }
 
