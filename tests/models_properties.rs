@@ -3,7 +3,8 @@
 //!
 //! 1. Conservative variants ([`PilePress::conservative`], [`BoomLiftParams::conservative`]):
 //!    Dopri5 at rtol = atol = 1e-10 keeps the relative energy drift below 1e-8 over 20 s from
-//!    random admissible states; RK4's drift falls at fourth order as h halves.
+//!    random admissible states (the pile press; the boom lift only at 1e-12, see
+//!    [`boom_lift_dopri5_conserves_energy`]); RK4's drift falls at fourth order as h halves.
 //! 2. Power balance at random states of the damped, driven models (the crate's and an
 //!    independent one), and the work–energy balance along whole scenario runs.
 //! 3. The mass matrix is symmetric positive definite at random admissible states; the pile press
@@ -16,9 +17,10 @@
 //! the scale is `max (T + |U − U_eq|)` over the run, so that the constant parts of `U` (the
 //! pile's height above the footsteps, the machine's weight) do not dilute the figures.
 //!
-//! Whole-trajectory properties run fewer cases than the pointwise ones (see
-//! `docs/testing.md`): a 20 s run of the pile press at rtol 1e-10 resolves its 90 rad/s rope
-//! mode and costs about 0.1 s, a boom-lift run ~10⁴ steps, a RK4 order study eleven runs.
+//! Whole-trajectory properties run as many cases as the pointwise ones (256 by default) and
+//! dominate the suite's time (see `docs/testing.md`): a 20 s run of the pile press at rtol 1e-10
+//! resolves its 90 rad/s rope mode, a boom-lift run takes ~10⁴ steps (3·10⁴ at 1e-12), a RK4
+//! order study eleven runs.
 
 #[path = "support/figure_runner.rs"]
 mod figure_runner;
