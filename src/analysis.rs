@@ -47,7 +47,8 @@ impl WindowStats {
 ///
 /// # Errors
 /// [`Error::InvalidOption`] if the slices differ in length, the window is empty or reversed, or
-/// fewer than two samples fall into it.
+/// fewer than two samples at different times fall into it; [`Error::OutOfRange`] if a sample in
+/// the window is NaN or infinite.
 pub fn window_stats(t: &[f64], y: &[f64], t0: f64, t1: f64) -> Result<WindowStats, Error> {
     if t.len() != y.len() {
         return Err(Error::invalid_option(
@@ -71,6 +72,22 @@ pub fn window_stats(t: &[f64], y: &[f64], t0: f64, t1: f64) -> Result<WindowStat
             format!("a window [{t0}, {t1}] holding at least two samples"),
         ));
     }
+    // A NaN would otherwise pass every comparison silently and turn the mean into NaN.
+    if let Some(&i) = idx.iter().find(|&&i| !y[i].is_finite()) {
+        return Err(Error::OutOfRange {
+            quantity: format!("sample y[{i}] at t = {}", t[i]),
+            value: y[i],
+            valid: "a finite value".into(),
+        });
+    }
+    let span = t[idx[idx.len() - 1]] - t[idx[0]];
+    if span <= 0.0 {
+        return Err(Error::invalid_option(
+            "window",
+            t1 - t0,
+            format!("a window [{t0}, {t1}] holding samples at two different times"),
+        ));
+    }
     let (mut max, mut t_max, mut min, mut t_min) = (f64::NEG_INFINITY, t0, f64::INFINITY, t0);
     let mut integral = 0.0;
     for (k, &i) in idx.iter().enumerate() {
@@ -87,7 +104,6 @@ pub fn window_stats(t: &[f64], y: &[f64], t0: f64, t1: f64) -> Result<WindowStat
             integral += 0.5 * (y[i] + y[j]) * (t[i] - t[j]);
         }
     }
-    let span = t[idx[idx.len() - 1]] - t[idx[0]];
     Ok(WindowStats {
         max,
         t_max,

@@ -443,7 +443,18 @@ fn window_stats_refuse_bad_windows() {
         assert_refused(window_stats(&t, &y, a, b), "window end");
     }
     assert_refused(window_stats(&t, &y, 0.2, 0.8), "window");
+    // Two samples, both at the same time: no span to average over.
+    assert_refused(window_stats(&[1.0, 1.0], &[2.0, 3.0], 0.0, 2.0), "window");
     assert_refused(dynamic_coefficient(&t, &[0.0; 4], 0.0, 3.0), "mean force");
+    // A NaN or infinite sample inside the window is named; outside it, it does not matter.
+    for bad in [f64::NAN, f64::INFINITY] {
+        let y = [1.0, bad, 3.0, 4.0];
+        match window_stats(&t, &y, 0.0, 3.0) {
+            Err(e @ Error::OutOfRange { .. }) => assert!(e.to_string().contains("y[1]"), "{e}"),
+            other => panic!("expected OutOfRange naming y[1], got {other:?}"),
+        }
+        assert!(window_stats(&t, &y, 2.0, 3.0).is_ok());
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -752,7 +763,10 @@ proptest! {
         t0 in hostile_f64(),
         t1 in hostile_f64(),
     ) {
-        let _ = window_stats(&t, &y, t0, t1);
+        if let Ok(s) = window_stats(&t, &y, t0, t1) {
+            // Accepted windows hold only finite samples: extremes finite, mean never NaN.
+            prop_assert!(s.max.is_finite() && s.min.is_finite() && !s.mean.is_nan(), "{:?}", s);
+        }
         let _ = dynamic_coefficient(&t, &y, t0, t1);
     }
 
