@@ -131,6 +131,9 @@ mod app {
             run.stats.rejected,
             run.stats.rhs_evals
         );
+        if let Some(t) = run.stats.stiffness_detected_at {
+            say!("Dopri5's stiffness test fired from t = {t:.2} s");
+        }
         say!();
         say!(
             "{:<36} {:>14} {:>14}  {:<6} note",

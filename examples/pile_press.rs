@@ -114,6 +114,12 @@ mod app {
             run.stats.rhs_evals,
             elapsed.as_secs_f64() * 1e3
         );
+        if let Some(t) = run.stats.stiffness_detected_at {
+            println!(
+                "Dopri5's stiffness test fired from t = {t:.2} s: the step is limited by \
+                 stability from there on (see docs/performance.md)"
+            );
+        }
         write(&args.out.join("comparison.md"), &table)?;
         write_csv(&args.out.join("pile_press.csv"), &run)?;
         let json = serde_json::to_string_pretty(&summary)

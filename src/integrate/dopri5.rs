@@ -53,6 +53,26 @@ const D7: f64 = 69997945.0 / 29380423.0;
 /// advance `t` and is a step-size underflow.
 const UROUND: f64 = 2.3e-16;
 
+/// dopri5.f's `NSTIFF` default: the stiffness test runs every this many accepted steps (and at
+/// every step while it fires).
+const STIFFNESS_CHECK_EVERY: usize = 1000;
+/// Firings in a row (without six non-stiff steps between) after which the problem is stiff.
+const STIFF_STEPS: usize = 15;
+
+/// The stages of one step that the caller needs.
+struct Stages<const R: usize, const C: usize> {
+    /// The 5th-order solution at `t + h`.
+    y1: SMatrix<f64, R, C>,
+    /// `f(t + h, y1)`, the next step's first stage (FSAL).
+    k7: SMatrix<f64, R, C>,
+    /// Stages 3–6, for the dense output.
+    ks: [SMatrix<f64, R, C>; 4],
+    /// `h` times the difference of the 5th- and 4th-order solutions.
+    err: SMatrix<f64, R, C>,
+    /// The argument of stage 6 (also at `t + h`), for the stiffness test.
+    y6: SMatrix<f64, R, C>,
+}
+
 /// The adaptive Dormand–Prince 5(4) method of Hairer's DOPRI5.
 ///
 /// * Seven stages, first-same-as-last (6 right-hand-side evaluations per accepted step), the
@@ -214,6 +234,7 @@ impl Dopri5 {
         let mut t = problem.t0;
         let mut x = problem.x0;
         let mut nstep = 0usize;
+        let (mut stiff_in_a_row, mut not_stiff_in_a_row) = (0usize, 0usize);
 
         for k in 0..=stops.len() {
             let (target, at_stop) = match stops.get(k) {
@@ -273,7 +294,14 @@ impl Dopri5 {
                 };
 
                 let step = self.stages(sys, run, t, &x, &k1, h_try, t_c1)?;
-                let Some((y1, k7, ks, err_vec)) = step else {
+                let Some(Stages {
+                    y1,
+                    k7,
+                    ks,
+                    err: err_vec,
+                    y6,
+                }) = step
+                else {
                     // A non-finite stage: the step was too large (overflow) or the state left
                     // the domain. Shrink as much as the controller allows and retry.
                     if o.fixed_step.is_some() {
@@ -317,6 +345,31 @@ impl Dopri5 {
                     reject = false;
                     run.stats().accepted += 1;
                     let [k3, k4, k5, k6] = ks;
+                    // Stiffness test of dopri5.f: k7 − k6 against y1 − y6, both at t + h.
+                    if run.stats().accepted.is_multiple_of(STIFFNESS_CHECK_EVERY)
+                        || stiff_in_a_row > 0
+                    {
+                        let den = (y1 - y6).norm_squared();
+                        let h_lambda = if den > 0.0 {
+                            h_try * ((k7 - k6).norm_squared() / den).sqrt()
+                        } else {
+                            0.0
+                        };
+                        if h_lambda > 3.25 {
+                            not_stiff_in_a_row = 0;
+                            stiff_in_a_row += 1;
+                            if stiff_in_a_row == STIFF_STEPS
+                                && run.stats().stiffness_detected_at.is_none()
+                            {
+                                run.stats().stiffness_detected_at = Some(t);
+                            }
+                        } else {
+                            not_stiff_in_a_row += 1;
+                            if not_stiff_in_a_row == 6 {
+                                stiff_in_a_row = 0;
+                            }
+                        }
+                    }
                     let ydiff = y1 - x;
                     let bspl = k1 * h_try - ydiff;
                     let seg = Segment {
@@ -352,8 +405,8 @@ impl Dopri5 {
     }
 
     /// Stages 2–7 of one step from `(t, x)` with first stage `k1`. Returns `None` if a stage
-    /// state or derivative is not finite; else `(x_new, k7, [k3, k4, k5, k6], h·error vector)`.
-    #[allow(clippy::too_many_arguments, clippy::type_complexity)]
+    /// state or derivative is not finite.
+    #[allow(clippy::too_many_arguments)]
     fn stages<S: OdeSystem<R, C> + ?Sized, const R: usize, const C: usize>(
         &self,
         sys: &S,
@@ -363,15 +416,7 @@ impl Dopri5 {
         k1: &SMatrix<f64, R, C>,
         h: f64,
         t_c1: f64,
-    ) -> Result<
-        Option<(
-            SMatrix<f64, R, C>,
-            SMatrix<f64, R, C>,
-            [SMatrix<f64, R, C>; 4],
-            SMatrix<f64, R, C>,
-        )>,
-        Error,
-    > {
+    ) -> Result<Option<Stages<R, C>>, Error> {
         let st = run.stats();
         macro_rules! stage {
             ($tt:expr, $y:expr) => {{
@@ -393,14 +438,18 @@ impl Dopri5 {
             t + C5 * h,
             x + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h
         );
-        let k6 = stage!(
-            t_c1,
-            x + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h
-        );
+        let y6 = x + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h;
+        let k6 = stage!(t_c1, y6);
         let y1 = x + (k1 * A71 + k3 * A73 + k4 * A74 + k5 * A75 + k6 * A76) * h;
         let k7 = stage!(t_c1, y1);
         let e = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * h;
-        Ok(Some((y1, k7, [k3, k4, k5, k6], e)))
+        Ok(Some(Stages {
+            y1,
+            k7,
+            ks: [k3, k4, k5, k6],
+            err: e,
+            y6,
+        }))
     }
 }
 

@@ -46,8 +46,8 @@ impl<const R: usize, const C: usize> Segment<R, C> {
     }
 }
 
-/// Counters of a run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Counters of a run, and the stiffness diagnosis of [`Dopri5`](super::Dopri5).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Stats {
     /// Evaluations of the right-hand side (including those of the initial-step choice).
     pub rhs_evals: usize,
@@ -56,6 +56,14 @@ pub struct Stats {
     /// Rejected steps (all of them, also before the first accepted step, which `dopri5.f` does
     /// not count). Always 0 for fixed-step runs.
     pub rejected: usize,
+    /// Where `Dopri5` found the problem stiff: the time at which Hairer's stiffness test fired
+    /// for the 15th time (the test estimates `h·|λ|` from the last two stages of a step, every
+    /// 1000 accepted steps and then at every step while it exceeds 3.25, the edge of the
+    /// method's stability region). From about there on the step is limited by stability, not
+    /// accuracy, and an explicit method spends steps that a stiff solver would not. `dopri5.f`
+    /// stops the run there (`IDID = −4`); this crate carries on and reports it. `None` if the
+    /// test never fired 15 times in a row, and always `None` for `Rk4`.
+    pub stiffness_detected_at: Option<f64>,
 }
 
 /// Why a run ended.
