@@ -98,7 +98,7 @@ fn pile_press(c: &mut Criterion) {
     g.finish();
 
     // The solve alone: nalgebra's Cholesky (what the closed form uses) against the whole of
-    // `EquationsOfMotion::accelerations` (finite checks and the crate's own Cholesky).
+    // `EquationsOfMotion::accelerations` (finite checks and the crate's own LDLᵀ solve).
     let terms = structured.equations_of_motion(0.0, &q, &qd);
     let rhs = terms.forcing();
     let mut g = c.benchmark_group("pile_press_solve");

@@ -61,11 +61,12 @@ impl<const N: usize> EquationsOfMotion<N> {
             - self.potential_gradient
     }
 
-    /// Solves `M·q̈ = forcing` by Cholesky. `t` is only used to label an error.
+    /// Solves `M·q̈ = forcing` by Cholesky factorisation in its `LDLᵀ` form. `t` is only used
+    /// to label an error.
     ///
     /// # Errors
     /// [`Error::NonFinite`] if `M` or the forcing contains NaN or ∞;
-    /// [`Error::MassMatrixNotPositiveDefinite`] if the Cholesky factorisation fails.
+    /// [`Error::MassMatrixNotPositiveDefinite`] if the factorisation meets a pivot ≤ 0.
     pub fn accelerations(&self, t: f64) -> Result<SVector<f64, N>, Error> {
         if let Some(k) = self.mass_matrix.iter().position(|x| !x.is_finite()) {
             return Err(Error::NonFinite {
@@ -98,7 +99,8 @@ impl<const N: usize> EquationsOfMotion<N> {
         if qdd.iter().all(|x| x.is_finite()) {
             Ok(qdd)
         } else {
-            // Cholesky can succeed on a matrix so ill-conditioned that the solve overflows.
+            // The factorisation can succeed on a matrix so ill-conditioned that the solve
+            // overflows.
             Err(Error::MassMatrixNotPositiveDefinite { t })
         }
     }
@@ -209,7 +211,8 @@ pub trait Dynamics<const N: usize> {
     ///
     /// # Errors
     /// [`Error::NonFinite`] if an input or a derived term is NaN or ∞,
-    /// [`Error::MassMatrixNotPositiveDefinite`] if `M` cannot be Cholesky-factorised; both carry `t`.
+    /// [`Error::MassMatrixNotPositiveDefinite`] if `M` cannot be factorised as `LDLᵀ` with
+    /// positive pivots; both carry `t`.
     fn accelerations(
         &self,
         t: f64,
@@ -286,7 +289,7 @@ fn mass_matrix_and_momenta<L: Lagrangian<N> + ?Sized, const N: usize>(
         .unwrap_generic(nalgebra::Const::<N>, nalgebra::Const::<N>);
     let p = tk.v1.unwrap_generic(U1, nalgebra::Const::<N>).transpose();
     // The product rule builds M[i][j] and M[j][i] from the same terms in different orders, so
-    // they can differ in the last bit; Cholesky reads one triangle only.
+    // they can differ in the last bit; the solve reads one triangle only.
     ((m + m.transpose()) * 0.5, p)
 }
 

@@ -19,7 +19,13 @@
 //! macros (`impl_dual!`, `impl_second_derivatives!`), which write them in terms of
 //! [`MotionJet::chain_rule`] and the product and quotient rules below, exactly as for num-dual's
 //! `Dual2Vec`; `tests/kinematics.rs` compares the path built on it with the generic Hessian
-//! path, and the tests below check each rule against `DualSVec64` and `Dual2_64`.
+//! path, and the tests below compare every operation and elementary function with `DualSVec64`
+//! (the gradient) and `Dual2_64` (the derivatives along the direction).
+//!
+//! One difference from num-dual's types: a *constant* passed through a function whose
+//! derivative is infinite there (`D::from(0.0).sqrt()`, `D::from(1.0).acos()`) gets a NaN
+//! gradient (0·∞), where num-dual's `Option` derivative stays empty. A model should write such
+//! constants as `D::from(value)` directly.
 
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OVector, Scalar, U1};
@@ -311,46 +317,127 @@ mod tests {
 
     type Jet = MotionJet<f64, Const<2>>;
 
-    /// A function with every kind of operation the models use.
-    fn f<D: DualNum<Primitive = f64> + Copy>(x: D, y: D) -> D {
-        let (s, c) = (x * y).sin_cos();
-        (s * x + c / (y * y + 1.5)).sqrt() * (x - y).exp() + (y * 3.0).atan2(x + 2.0)
-            - x.powi(3) * 0.25
-            + (y * y + 2.0).ln() / x.cosh()
-            + x.tanh() * y.powf(2.5)
+    /// The largest relative difference between a jet and the same function evaluated with
+    /// `DualSVec64` (gradient) and `Dual2_64` (the two derivatives along the direction).
+    fn mismatch(jet: Jet, grad: DualSVec64<2>, along: Dual2_64) -> f64 {
+        let g: SVector<f64, 2> = grad.eps.unwrap_generic(Const::<2>, nalgebra::U1);
+        let scale = 1.0 + along.re.abs() + along.v1.abs() + along.v2.abs() + g.norm();
+        (jet.re - along.re)
+            .abs()
+            .max((jet.grad.0 - g).norm())
+            .max((jet.v1 - along.v1).abs())
+            .max((jet.v2 - along.v2).abs())
+            / scale
+    }
+
+    /// Every kind of operation and elementary function a model may use, one group per line, in
+    /// the three number types.
+    macro_rules! agree {
+        ($name:expr, |$a:ident, $b:ident| $body:expr) => {{
+            fn g<D: DualNum<Primitive = f64> + Copy>($a: D, $b: D) -> D {
+                #[allow(unused_imports)]
+                use num_traits::{FromPrimitive, Inv, One, Zero};
+                $body
+            }
+            for &(x, y, vx, vy) in &[
+                (0.3, 0.7, 1.1, -0.4),
+                (-0.45, 0.2, -0.5, 2.0),
+                (0.05, -0.9, 3.0, 0.1),
+            ] {
+                let e = mismatch(
+                    g(Jet::variable(x, 0, vx), Jet::variable(y, 1, vy)),
+                    g(
+                        DualSVec64::<2>::from_re(x).derivative(0),
+                        DualSVec64::<2>::from_re(y).derivative(1),
+                    ),
+                    g(Dual2_64::new(x, vx, 0.0), Dual2_64::new(y, vy, 0.0)),
+                );
+                assert!(
+                    e < 1e-13,
+                    "{}: relative mismatch {e:e} at {:?}",
+                    $name,
+                    (x, y, vx, vy)
+                );
+            }
+        }};
     }
 
     #[test]
     fn agrees_with_num_dual_gradient_and_directional_second_derivative() {
-        for &(x, y, vx, vy) in &[
-            (0.3, 0.7, 1.1, -0.4),
-            (1.2, 0.2, -0.5, 2.0),
-            (0.05, 1.9, 3.0, 0.1),
-        ] {
-            let jet = f(Jet::variable(x, 0, vx), Jet::variable(y, 1, vy));
-            let grad = f(
-                DualSVec64::<2>::from_re(x).derivative(0),
-                DualSVec64::<2>::from_re(y).derivative(1),
-            );
-            let along = f(Dual2_64::new(x, vx, 0.0), Dual2_64::new(y, vy, 0.0));
-            let g: SVector<f64, 2> = grad.eps.unwrap_generic(Const::<2>, nalgebra::U1);
-            let scale = 1.0 + along.v2.abs();
-            assert!(
-                (jet.re - along.re).abs() < 1e-14 * scale,
-                "{jet} vs {along}"
-            );
-            assert!(
-                (jet.grad.0 - g).norm() < 1e-13 * (1.0 + g.norm()),
-                "{jet} vs {grad}"
-            );
-            assert!(
-                (jet.v1 - along.v1).abs() < 1e-13 * scale,
-                "{jet} vs {along}"
-            );
-            assert!(
-                (jet.v2 - along.v2).abs() < 1e-13 * scale,
-                "{jet} vs {along}"
-            );
-        }
+        agree!(
+            "products and sin_cos, sqrt, exp, atan2, powi, ln, cosh, tanh, powf",
+            |x, y| {
+                let (s, c) = (x * y).sin_cos();
+                (s * x + c / (y * y + 1.5)).sqrt() * (x - y).exp() + (y * 3.0).atan2(x + 2.0)
+                    - x.powi(3) * 0.25
+                    + (y * y + 2.0).ln() / x.cosh()
+                    + x.tanh() * (y * y + 0.3).powf(2.5)
+            }
+        );
+        agree!("recip and quotient", |a, b| (a * b + 2.0).recip()
+            + (a + 3.0) / (b * a + 1.7));
+        agree!("tan, asin, acos, atan", |a, b| (a * b).tan()
+            + (a * b).asin()
+            + (a * b).acos()
+            + (a * b).atan());
+        agree!("sinh, asinh, acosh, atanh", |a, b| (a * b).sinh()
+            + (a * b).asinh()
+            + (a * b + 2.0).acosh()
+            + (a * b).atanh());
+        agree!("cbrt and the logarithms", |a, b| (a * b + 2.0).cbrt()
+            + (a * b + 2.0).log(3.0)
+            + (a * a + 1.0).log2()
+            + (b * b + 1.0).log10()
+            + (a * b).ln_1p());
+        agree!("exp2, exp_m1", |a, b| (a * b).exp2() + (a - b).exp_m1());
+        agree!("powi", |a, b| (a * b + 2.0).powi(-3)
+            + a.powi(5)
+            + b.powi(2)
+            + a.powi(0)
+            + b.powi(1));
+        agree!("powf branches", |a, b| (a * b + 2.0).powf(-1.5)
+            + (a * a + 1.0).powf(2.0)
+            + (b * b + 1.0).powf(3.0)
+            + (a * a + 1.0).powf(0.0)
+            + (b * b + 0.5).powf(1.0));
+        agree!("powd, mul_add, scale", |a, b| (a * a + 2.0).powd(b)
+            + a.mul_add(b, a * a)
+            + (a * b) * D::from(3.0));
+        agree!("abs, signum", |a, b| (a * b).abs() + (a - b).signum() * a);
+        agree!("assign and scalar operators", |a, b| {
+            let mut c = a * b;
+            c += 2.0;
+            c -= 0.5;
+            c *= 3.0;
+            c /= 1.5;
+            let mut d = a;
+            d *= b;
+            d /= a + 2.0;
+            d += b;
+            d -= a;
+            c + d - 1.0 + a / 2.0 - (a * b) - a
+        });
+        agree!("sum, product, inv, constants", |a, b| [a, b, a * b]
+            .iter()
+            .copied()
+            .sum::<D>()
+            + [a + 1.0, b + 2.0].iter().copied().product::<D>()
+            + (a + b + 3.0).inv()
+            + D::from_f64(2.0).unwrap_or(D::zero()) * b
+            + D::one());
+    }
+
+    /// The mismatch measure can fail: a wrong second derivative is seen.
+    #[test]
+    fn a_wrong_second_derivative_is_seen() {
+        let (x, y, vx, vy) = (0.3, 0.7, 1.1, -0.4);
+        let mut jet = Jet::variable(x, 0, vx) * Jet::variable(y, 1, vy);
+        jet.v2 += 1e-9;
+        let e = mismatch(
+            jet,
+            DualSVec64::<2>::from_re(x).derivative(0) * DualSVec64::<2>::from_re(y).derivative(1),
+            Dual2_64::new(x, vx, 0.0) * Dual2_64::new(y, vy, 0.0),
+        );
+        assert!(e > 1e-10, "{e:e}");
     }
 }

@@ -79,7 +79,8 @@ mod tests {
     }
 
     proptest! {
-        /// The residual `M x − b` is at rounding level, and x equals nalgebra's Cholesky solve.
+        /// The residual `M x − b` is at rounding level, and x equals nalgebra's Cholesky solve
+        /// to within rounding times the condition number.
         #[test]
         fn solves_spd_systems(
             a in prop::collection::vec(-3.0..3.0f64, 36),
@@ -88,9 +89,11 @@ mod tests {
             let (m, b) = spd::<6>(&a, &b);
             let x = solve(&m, &b).expect("SPD");
             let reference = Cholesky::new(m).expect("SPD").solve(&b);
+            // Backward stable: the residual is rounding of ‖M‖‖x‖, whatever the condition.
+            prop_assert!((m * x - b).norm() <= 6.0 * 1e-14 * m.norm() * x.norm());
+            // Forward error, like any stable solve: rounding times the condition number.
             let cond = m.norm() * m.try_inverse().expect("SPD").norm();
-            prop_assert!((m * x - b).norm() <= 1e-13 * cond * (b.norm() + m.norm() * x.norm()));
-            prop_assert!((x - reference).norm() <= 1e-12 * cond * reference.norm());
+            prop_assert!((x - reference).norm() <= 1e-14 * cond * reference.norm());
         }
     }
 

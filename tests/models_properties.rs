@@ -955,7 +955,7 @@ fn excess_energy<L: Lagrangian<N>, const N: usize>(
 /// against a 3.3e7 N/m oil column) in coordinates of order 0.1–1, so the error control, which
 /// is relative to |q| and absolute at 1e-10, allows errors of ~1e-8 of the *oscillation*
 /// per step, over ~10⁴ steps. The measured drift relative to the energy of the motion is up
-/// to ~5e-7, and it falls in proportion to the tolerance. What this property asserts
+/// to ~7e-7, and it falls in proportion to the tolerance. What this property asserts
 /// instead: the drift stays below 1e-6 at 1e-10; it is integration error — it falls by more
 /// than 10 when the tolerances are tightened from 1e-8 to 1e-10 — not a non-conservative
 /// term left in the conservative variant, which would not converge away; and at
@@ -964,6 +964,7 @@ fn excess_energy<L: Lagrangian<N>, const N: usize>(
 fn boom_lift_dopri5_conserves_energy() {
     let ratio = Cell::new(f64::INFINITY);
     let tightest = Cell::new(0.0_f64);
+    let ratio_tight = Cell::new(f64::INFINITY);
     run(
         "boom lift (conservative), Dopri5 1e-10, 20 s",
         "relative drift",
@@ -990,17 +991,26 @@ fn boom_lift_dopri5_conserves_energy() {
                 coarse,
                 fine
             );
-            // The issue's 1e-8, two decades of tolerance further on.
+            // The issue's 1e-8, two decades of tolerance further on, where the drift has
+            // fallen again in proportion (by ~100; more than 10 asserted, as above).
             prop_assert!(tight < 1e-8, "relative energy drift {:e} at 1e-12", tight);
+            prop_assert!(
+                fine > 10.0 * tight,
+                "drift does not converge: {:e} at 1e-10, {:e} at 1e-12",
+                fine,
+                tight
+            );
             ratio.set(ratio.get().min(coarse / fine));
+            ratio_tight.set(ratio_tight.get().min(fine / tight));
             tightest.set(tightest.get().max(tight));
             Ok(fine)
         },
     );
     eprintln!(
-        "[figure] boom lift: smallest drift ratio (tol 1e-8)/(tol 1e-10) = {:.1}; worst drift \
-         at rtol = atol = 1e-12: {:.2e}",
+        "[figure] boom lift: smallest drift ratios (tol 1e-8)/(tol 1e-10) = {:.1}, (tol 1e-10)/\
+         (tol 1e-12) = {:.1}; worst drift at rtol = atol = 1e-12: {:.2e}",
         ratio.get(),
+        ratio_tight.get(),
         tightest.get()
     );
 }
