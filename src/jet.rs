@@ -22,10 +22,9 @@
 //! path, and the tests below compare every operation and elementary function with `DualSVec64`
 //! (the gradient) and `Dual2_64` (the derivatives along the direction).
 //!
-//! One difference from num-dual's types: a *constant* passed through a function whose
-//! derivative is infinite there (`D::from(0.0).sqrt()`, `D::from(1.0).acos()`) gets a NaN
-//! gradient (0·∞), where num-dual's `Option` derivative stays empty. A model should write such
-//! constants as `D::from(value)` directly.
+//! A *constant* passed through a function whose derivative is infinite there
+//! (`D::from(0.0).sqrt()`, `D::from(1.0).acos()`) stays a constant, as with num-dual's empty
+//! `Option` derivative, rather than picking up `0·∞ = NaN`.
 
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OVector, Scalar, U1};
@@ -222,9 +221,14 @@ where
         )
     }
 
-    /// `f(x)` from `f(re)`, `f′(re)`, `f″(re)`.
+    /// `f(x)` from `f(re)`, `f′(re)`, `f″(re)`. A constant stays a constant even where `f′` or
+    /// `f″` is infinite (`sqrt` at 0, `acos` at 1), as with num-dual's empty derivatives,
+    /// instead of picking up `0·∞ = NaN`.
     #[inline]
     fn chain_rule(&self, f0: T, f1: T, f2: T) -> Self {
+        if self.v1.is_zero() && self.v2.is_zero() && self.grad.0.iter().all(|g| g.is_zero()) {
+            return Self::from_re(f0);
+        }
         Self::new(
             f0,
             &self.grad * f1.clone(),
@@ -425,6 +429,29 @@ mod tests {
             + (a + b + 3.0).inv()
             + D::from_f64(2.0).unwrap_or(D::zero()) * b
             + D::one());
+    }
+
+    /// Constants through functions with an infinite derivative there stay constants, as a
+    /// `DualSVec64` does; a variable there gets the same (non-finite) derivative as num-dual's.
+    #[test]
+    fn constants_stay_constants_where_the_derivative_is_infinite() {
+        let x = Jet::variable(0.3, 0, 1.2);
+        for c in [
+            Jet::from(0.0).sqrt(),
+            Jet::from(1.0).acos(),
+            Jet::from(0.0).cbrt(),
+        ] {
+            let y = x * c + c;
+            assert!(y.grad.0.iter().all(|g| g.is_finite()), "{y}");
+            assert!(y.v1.is_finite() && y.v2.is_finite(), "{y}");
+        }
+        let reference = DualSVec64::<2>::from(0.0).sqrt();
+        assert!(reference.eps.0.is_none());
+        let at_zero = Jet::variable(0.0, 0, 1.0).sqrt();
+        let dual = DualSVec64::<2>::from_re(0.0).derivative(0).sqrt();
+        let g: SVector<f64, 2> = dual.eps.unwrap_generic(Const::<2>, nalgebra::U1);
+        let (a, b) = (at_zero.grad.0[0], g[0]);
+        assert!(a == b || (a.is_nan() && b.is_nan()), "{a} vs {b}");
     }
 
     /// The mismatch measure can fail: a wrong second derivative is seen.

@@ -86,9 +86,6 @@ pub trait Kinematics<const N: usize, const K: usize> {
     fn weights(&self) -> SVector<f64, K>;
 
     /// The kinetic coordinates `y(t, q)` (m or rad). Written once, generic over the scalar.
-    /// Write constants as `D::from(value)`, not through a function whose derivative is infinite
-    /// at that value (`D::from(0.0).sqrt()`): the structured path's number would give them a
-    /// NaN gradient.
     fn coordinates<D: DualScalar>(&self, t: D, q: &SVector<D, N>) -> SVector<D, K>;
 
     /// The potential energy `U(t, q)` (J) written through the kinetic coordinates `y` already
