@@ -19,6 +19,9 @@ use lagrangian::kinematics::{self, Kinematics};
 use lagrangian::models::drives::Profile;
 use lagrangian::nalgebra::{vector, SVector};
 use lagrangian::{DualScalar, Dynamics, EquationsOfMotion, Error, Lagrangian};
+#[path = "support/hostile.rs"]
+mod hostile;
+use hostile::hostile_f64;
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -460,30 +463,6 @@ fn window_stats_refuse_bad_windows() {
 // ---------------------------------------------------------------------------------------------
 // No panic on arbitrary f64.
 // ---------------------------------------------------------------------------------------------
-
-/// Any f64 at all, with the special values drawn often: NaN, ±∞, ±0, the extremes, subnormals,
-/// and ordinary magnitudes.
-fn hostile_f64() -> impl Strategy<Value = f64> {
-    prop_oneof![
-        3 => any::<f64>(),
-        2 => prop::sample::select(vec![
-            f64::NAN,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            0.0,
-            -0.0,
-            f64::MAX,
-            f64::MIN,
-            f64::MIN_POSITIVE,
-            -f64::MIN_POSITIVE,
-            5e-324,
-            f64::EPSILON,
-            1.0,
-            -1.0,
-        ]),
-        2 => -10.0..10.0_f64,
-    ]
-}
 
 /// A value in a sensible range three times out of four, else any hostile value: every option
 /// is then valid in about one draw in ten, so that accepted solvers run too.

@@ -25,6 +25,9 @@
 #[path = "support/figure_runner.rs"]
 mod figure_runner;
 use figure_runner::run;
+#[path = "support/hostile.rs"]
+mod hostile;
+use hostile::hostile_f64;
 #[path = "support/work_energy.rs"]
 mod work_energy;
 use lagrangian::integrate::{
@@ -38,7 +41,7 @@ use lagrangian::{Dynamics, Error, Lagrangian};
 use proptest::prelude::*;
 use proptest::test_runner::{FileFailurePersistence, TestCaseError};
 use std::cell::Cell;
-use work_energy::work_energy;
+use work_energy::work_energy_balance;
 
 // ---------------------------------------------------------------------------------------------
 // Harness (as in tests/properties.rs).
@@ -294,24 +297,6 @@ fn check_power_balance<L: Lagrangian<N>, const N: usize>(
     Ok(crate_res.max(indep))
 }
 
-/// The work–energy balance of a run: `h(end) − h(0)` against `∫ Q·q̇ − ∂Φ/∂q̇·q̇ − ∂L/∂t dt`.
-/// Returns `(residual / scale, work of Q, dissipated energy, scale)`, the scale being
-/// [`energy_scale`] plus the energy that flowed.
-fn work_energy_balance<L: Lagrangian<N>, const N: usize>(
-    model: &L,
-    sol: &Solution<N, 2>,
-    u_eq: f64,
-) -> Result<(f64, f64, f64, f64), TestCaseError> {
-    let we = work_energy(model, sol)?;
-    let scale = energy_scale(model, sol, u_eq) + we.flowed;
-    Ok((
-        (we.energy_change - we.net) / scale,
-        we.work,
-        we.dissipated,
-        scale,
-    ))
-}
-
 /// `M` from the model's equations of motion is symmetric positive definite (Cholesky, and
 /// `λ_min ≥ 1/‖M⁻¹‖_F > 1e-12·‖M‖_F`) and equals `∂²T/∂q̇²` from a hyper-dual evaluation of
 /// the kinetic energy along random directions `u`, `v`. Returns the relative mismatch.
@@ -523,7 +508,8 @@ fn pile_press_work_energy_balance_over_the_scenario() {
             let sol = dopri5(1e-10)
                 .solve(&SecondOrder::new(&model), &problem)
                 .map_err(fail)?;
-            let (res, work, dissipated, scale) = work_energy_balance(&model, &sol, u_eq)?;
+            let (res, work, dissipated, scale) =
+                work_energy_balance(&model, &sol, energy_scale(&model, &sol, u_eq))?;
             prop_assert!(
                 work.abs() > 1e3 && dissipated > 0.0,
                 "work {} J, dissipated {} J",
@@ -1104,7 +1090,8 @@ fn boom_lift_work_energy_balance_over_the_scenario() {
             let sol = dopri5(1e-10)
                 .solve(&SecondOrder::new(&m), &problem)
                 .map_err(fail)?;
-            let (res, _, dissipated, scale) = work_energy_balance(&m, &sol, u_eq)?;
+            let (res, _, dissipated, scale) =
+                work_energy_balance(&m, &sol, energy_scale(&m, &sol, u_eq))?;
             let e0 = m.energy(0.0, &q, &qd).jacobi;
             let last = sol.len() - 1;
             let e1 = m.energy(sol.t[last], &sol.q(last), &sol.qd(last)).jacobi;
@@ -1244,27 +1231,6 @@ fn boom_lift_flow_points() {
 // ---------------------------------------------------------------------------------------------
 // No panic on arbitrary f64.
 // ---------------------------------------------------------------------------------------------
-
-/// Any f64, with NaN, ±∞, ±0, the extremes and subnormals drawn often.
-fn hostile_f64() -> impl Strategy<Value = f64> {
-    prop_oneof![
-        3 => any::<f64>(),
-        2 => prop::sample::select(vec![
-            f64::NAN,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            0.0,
-            -0.0,
-            f64::MAX,
-            f64::MIN,
-            f64::MIN_POSITIVE,
-            5e-324,
-            1.0,
-            -1.0,
-        ]),
-        2 => -10.0..10.0_f64,
-    ]
-}
 
 /// Up to four parameters replaced by arbitrary values (the others at their defaults, so that
 /// the constructor gets past the first check often), and an arbitrary state and time.

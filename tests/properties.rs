@@ -34,7 +34,7 @@ use lagrangian::num_dual::{Dual64, DualNum, HyperDual64};
 use lagrangian::{DualScalar, Dynamics, EquationsOfMotion, Lagrangian};
 use proptest::prelude::*;
 use proptest::test_runner::{FileFailurePersistence, TestCaseError};
-use work_energy::{col, work_energy, GAUSS5};
+use work_energy::{col, work_energy_balance, GAUSS5};
 
 // ---------------------------------------------------------------------------------------------
 // Test harness: a proptest runner that reports the worst figure seen.
@@ -508,27 +508,14 @@ fn rk4_drift_order<L: Lagrangian<N>, const N: usize>(
     Ok((sxy / sxx, drifts))
 }
 
-/// The work–energy balance of a whole run: `h(t_end) − h(0)` against the integral of
-/// `Q·q̇ − ∂Φ/∂q̇·q̇ − ∂L/∂t`. Returns `(residual / scale, drive work, dissipated energy,
-/// scale)`, with the scale the energy scale `max(|T| + |U|)` plus the energy that flowed.
-fn work_energy_balance<L: Lagrangian<N>, const N: usize>(
-    model: &L,
-    sol: &Solution<N, 2>,
-) -> Result<(f64, f64, f64, f64), TestCaseError> {
-    let we = work_energy(model, sol)?;
-    let scale = (0..sol.len())
+/// The energy scale of a run for its work–energy balance: `max(|T| + |U|)` over its steps.
+fn run_energy_scale<L: Lagrangian<N>, const N: usize>(model: &L, sol: &Solution<N, 2>) -> f64 {
+    (0..sol.len())
         .map(|i| {
             let e = model.energy(sol.t[i], &sol.q(i), &sol.qd(i));
             e.kinetic.abs() + e.potential.abs()
         })
         .fold(0.0_f64, f64::max)
-        + we.flowed;
-    Ok((
-        (we.energy_change - we.net) / scale,
-        we.work,
-        we.dissipated,
-        scale,
-    ))
 }
 
 /// `dh/dt` along the motion computed independently of the crate's power balance: Jacobi's
@@ -1019,7 +1006,8 @@ fn check_work_energy<L: Lagrangian<N>, const N: usize>(
         .solve(&SecondOrder::new(model), &problem)
         .map_err(|f| TestCaseError::fail(format!("run failed: {f}")))?;
     prop_assert_eq!(sol.stop, StopReason::Finished);
-    let (res, drive, dissipated, _) = work_energy_balance(model, &sol)?;
+    let (res, drive, dissipated, _) =
+        work_energy_balance(model, &sol, run_energy_scale(model, &sol))?;
     prop_assert!(dissipated >= 0.0, "negative dissipation {}", dissipated);
     prop_assert!(
         res.abs() < bound,
@@ -1105,9 +1093,11 @@ fn work_energy_residual_follows_the_tolerance() -> Result<(), lagrangian::Error>
     for tol in [1e-6, 1e-8, 1e-10] {
         let sol = dopri5(tol).solve(&SecondOrder::new(&p), &problem)?;
         let (res, drive_work, dissipated, scale) =
-            work_energy_balance(&p, &sol).map_err(|e| lagrangian::Error::Config {
-                location: "work_energy_balance".into(),
-                message: e.to_string(),
+            work_energy_balance(&p, &sol, run_energy_scale(&p, &sol)).map_err(|e| {
+                lagrangian::Error::Config {
+                    location: "work_energy_balance".into(),
+                    message: e.to_string(),
+                }
             })?;
         eprintln!(
             "[figure] work-energy, double pendulum scenario, tol {tol:e}: residual {res:.3e} \

@@ -71,3 +71,22 @@ pub fn work_energy<L: Lagrangian<N>, const N: usize>(
         dissipated,
     })
 }
+
+/// The work–energy balance of a whole run, `h(t_end) − h(0)` against the integral of
+/// `Q·q̇ − ∂Φ/∂q̇·q̇ − ∂L/∂t`, relative to `energy_scale` (the caller's measure of the run's
+/// energy) plus the energy that flowed. Returns `(residual / scale, work of Q, dissipated
+/// energy, scale)`.
+pub fn work_energy_balance<L: Lagrangian<N>, const N: usize>(
+    model: &L,
+    sol: &Solution<N, 2>,
+    energy_scale: f64,
+) -> Result<(f64, f64, f64, f64), TestCaseError> {
+    let we = work_energy(model, sol)?;
+    let scale = energy_scale + we.flowed;
+    Ok((
+        (we.energy_change - we.net) / scale,
+        we.work,
+        we.dissipated,
+        scale,
+    ))
+}
