@@ -68,6 +68,29 @@ impl<const N: usize> EquationsOfMotion<N> {
     /// [`Error::NonFinite`] if `M` or the forcing contains NaN or ∞;
     /// [`Error::MassMatrixNotPositiveDefinite`] if the factorisation meets a pivot ≤ 0.
     pub fn accelerations(&self, t: f64) -> Result<SVector<f64, N>, Error> {
+        let rhs = self.forcing();
+        // The common case pays no search: one branch-free test of every term and of the
+        // forcing (a sum of finite terms can overflow), then the solve.
+        let finite = all_finite(self.mass_matrix.as_slice())
+            & all_finite(self.generalized_forces.as_slice())
+            & all_finite(self.velocity_terms.as_slice())
+            & all_finite(self.dissipation_forces.as_slice())
+            & all_finite(self.potential_gradient.as_slice())
+            & all_finite(rhs.as_slice());
+        if finite {
+            if let Some(qdd) = spd::solve(&self.mass_matrix, &rhs) {
+                if all_finite(qdd.as_slice()) {
+                    return Ok(qdd);
+                }
+            }
+        }
+        self.accelerations_or_error(t)
+    }
+
+    /// [`accelerations`](Self::accelerations) on its slow path: finds the term that is not
+    /// finite, or the failed factorisation, for the error message.
+    #[cold]
+    fn accelerations_or_error(&self, t: f64) -> Result<SVector<f64, N>, Error> {
         if let Some(k) = self.mass_matrix.iter().position(|x| !x.is_finite()) {
             return Err(Error::NonFinite {
                 t,
@@ -104,6 +127,12 @@ impl<const N: usize> EquationsOfMotion<N> {
             Err(Error::MassMatrixNotPositiveDefinite { t })
         }
     }
+}
+
+/// `true` if every value is finite, without a branch per entry (so that it vectorises).
+#[inline]
+fn all_finite(values: &[f64]) -> bool {
+    !values.iter().fold(false, |bad, x| bad | !x.is_finite())
 }
 
 /// The energies at one state.
