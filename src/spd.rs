@@ -20,45 +20,46 @@ pub(crate) fn solve<const N: usize>(
     m: &SMatrix<f64, N, N>,
     b: &SVector<f64, N>,
 ) -> Option<SVector<f64, N>> {
-    // l[(i, j)] for i > j; the diagonal holds D and the strict upper triangle is never read.
+    // Right-looking: once pivot j is known, every entry of the trailing lower triangle is
+    // updated independently, so the chain of dependent operations per column is one division,
+    // one multiplication and one multiply–add. On exit the strict lower triangle of `l` holds
+    // L and the diagonal holds D; the strict upper triangle is never read.
     let mut l = *m;
     let mut inv_d = [0.0; N];
-    let mut ld = [0.0; N];
     for j in 0..N {
-        let mut pivot = l[(j, j)];
-        for k in 0..j {
-            ld[k] = l[(j, k)] * l[(k, k)];
-            pivot -= l[(j, k)] * ld[k];
-        }
+        let pivot = l[(j, j)];
         // Also refuses NaN, for which every comparison is false.
         if pivot.is_nan() || pivot <= 0.0 {
             return None;
         }
-        l[(j, j)] = pivot;
         inv_d[j] = 1.0 / pivot;
+        // Column j of L D (the entries before scaling) is kept in `ld` for the update.
+        let mut ld = [0.0; N];
         for i in j + 1..N {
-            let mut s = l[(i, j)];
-            for k in 0..j {
-                s -= l[(i, k)] * ld[k];
+            ld[i] = l[(i, j)];
+            l[(i, j)] = ld[i] * inv_d[j];
+        }
+        for k in j + 1..N {
+            for i in k..N {
+                l[(i, k)] -= l[(i, j)] * ld[k];
             }
-            l[(i, j)] = s * inv_d[j];
         }
     }
-    // L z = b, then Lᵀ x = D⁻¹ z.
+    // L z = b, then Lᵀ x = D⁻¹ z, both column by column: each solved entry updates the
+    // remaining ones independently (again one multiply–add per step on the chain).
     let mut x = *b;
-    for i in 0..N {
-        let mut s = x[i];
-        for k in 0..i {
-            s -= l[(i, k)] * x[k];
+    for k in 0..N {
+        for i in k + 1..N {
+            x[i] -= l[(i, k)] * x[k];
         }
-        x[i] = s;
     }
-    for i in (0..N).rev() {
-        let mut s = x[i] * inv_d[i];
-        for k in i + 1..N {
-            s -= l[(k, i)] * x[k];
+    for i in 0..N {
+        x[i] *= inv_d[i];
+    }
+    for k in (0..N).rev() {
+        for i in 0..k {
+            x[i] -= l[(k, i)] * x[k];
         }
-        x[i] = s;
     }
     Some(x)
 }
