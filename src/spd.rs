@@ -3,10 +3,14 @@
 //! For the small mass matrices of machine models the factorisation is a chain of dependent
 //! operations (each pivot waits for the previous one), so what counts is the length of that
 //! chain. The `LDLᵀ` loops below, on a stack copy with the dimension known at compile time, need
-//! no square roots and no divisions in the triangular solves; on the pile press's 6 × 6 matrix
-//! they take 128–137 ns with the finite checks of `accelerations`, against 200–217 ns for
-//! `nalgebra::Cholesky` alone (`benches/pile_press.rs`, group `pile_press_solve`). Only the
-//! lower triangle of `M` is read.
+//! no square roots and no divisions in the triangular solves, and run column by column
+//! (right-looking): once a pivot is known, every remaining entry is updated independently, so
+//! the chain per column is one division, one multiplication and one multiply–add, not a dot
+//! product. On the pile press's 6 × 6 matrix they take 51 ns with the finite checks of
+//! `accelerations`, against 196–197 ns for `nalgebra::Cholesky` alone and 128–137 ns for the
+//! left-looking (dot-product) form they replaced (`benches/pile_press.rs`, group
+//! `pile_press_solve`). On a 32 × 32 matrix the left-looking form was faster
+//! (`docs/performance.md`). Only the lower triangle of `M` is read.
 
 use nalgebra::{SMatrix, SVector};
 
