@@ -58,6 +58,7 @@ struct ReadmeDoctests;
 pub mod analysis;
 mod dynamics;
 mod error;
+pub mod functions;
 pub mod integrate;
 mod jet;
 pub mod kinematics;

@@ -46,6 +46,7 @@ pub use params::{
     TipPart,
 };
 
+use crate::functions::atan2;
 use crate::kinematics::{self, Kinematics};
 use crate::models::drives::Profile;
 use crate::{DualScalar, EquationsOfMotion, Error, Lagrangian};
@@ -353,7 +354,9 @@ impl BoomLift {
         let d = [b[0] - a[0], b[1] - a[1]];
         let s = (d[0] * d[0] + d[1] * d[1]).sqrt();
         let ec = [d[0] / s, d[1] / s];
-        let psi = d[1].atan2(d[0]);
+        // With the default pins the cylinder stands vertical (d[0] = 0) at θ ≈ 1.27 rad, where
+        // num-dual's own atan2 has NaN derivatives (see `functions::atan2`).
+        let psi = atan2(d[1], d[0]);
         let barrel = Pose {
             x: ec[0] * p.cylinder.barrel_cg + a[0],
             y: ec[1] * p.cylinder.barrel_cg + a[1],

@@ -1,0 +1,48 @@
+//! Elementary functions for energies, written so that their derivatives are exact where
+//! num-dual's own are not.
+//!
+//! num-dual 0.15 computes `y.atan2(x)` as `atan(y / x)` with the value corrected afterwards, so
+//! every derivative is NaN where `x = 0` exactly (a link standing vertical, a cylinder passing
+//! through the plumb line), although `atan2` is smooth there. [`atan2`] is exact at every point
+//! other than the origin, for every [`DualScalar`] the crate evaluates energies with.
+//!
+//! Other behaviours of num-dual 0.15 to know when writing energies (measured; see
+//! `docs/dynamics.md`): `x.powf(p)` at `x = 0` is NaN, value included, for non-integer `p < 3`
+//! (write `x * x` or `x.powi(n)` for integer powers, and branch on `x.re() > 0.0` for contact laws
+//! such as `δ^1.5`); `x.sqrt()` at `x = 0` has a NaN derivative (the derivative is infinite
+//! there); and `%` on dual numbers panics (`unimplemented!` in num-dual).
+
+use crate::DualScalar;
+
+/// The angle of the point `(x, y)`, `atan2(y, x)` ∈ (−π, π], with exact derivatives of every
+/// order wherever `(x, y) ≠ (0, 0)`, including on the line `x = 0`.
+///
+/// Written as a rotation: with `(x₀, y₀)` the real parts and `θ₀ = atan2(y₀, x₀)`,
+/// `atan2(y, x) = θ₀ + atan((x₀y − y₀x) / (x₀x + y₀y))` holds exactly near `(x₀, y₀)` (it is the
+/// angle of the point turned back by `θ₀`), and the argument of `atan` is 0 there, with a
+/// denominator `x₀² + y₀²` that vanishes only at the origin (or when it underflows, for
+/// `|(x₀, y₀)|` below about 1e-154). The value is `θ₀` exactly (a −0 may come out as +0).
+///
+/// At the origin the angle has no derivative: the value is `atan2(0, 0)` (±0 or ±π, as for
+/// `f64`) and the derivatives are NaN, so that [`Dynamics`](crate::Dynamics) reports them.
+///
+/// ```
+/// use lagrangian::functions::atan2;
+/// use lagrangian::num_dual::{Dual64, DualNum};
+/// // The angle of (x, 1) as x moves through 0: dθ/dx = −y/(x² + y²) = −1.
+/// let x = Dual64::from(0.0).derivative();
+/// let theta = atan2(Dual64::from(1.0), x);
+/// assert_eq!(theta.re, std::f64::consts::FRAC_PI_2);
+/// assert!((theta.eps + 1.0).abs() < 1e-15);
+/// // num-dual's own atan2 divides by x:
+/// assert!(Dual64::from(1.0).atan2(x).eps.is_nan());
+/// ```
+pub fn atan2<D: DualScalar>(y: D, x: D) -> D {
+    let (x0, y0) = (x.re(), y.re());
+    if x0 == 0.0 && y0 == 0.0 {
+        return y.atan2(x);
+    }
+    let theta0 = y0.atan2(x0);
+    let turned = (y * x0 - x * y0) / (x * x0 + y * y0);
+    turned.atan() + theta0
+}
