@@ -73,6 +73,7 @@ mod tests {
     use super::solve;
     use nalgebra::{Cholesky, SMatrix, SVector};
     use proptest::prelude::*;
+    use proptest::test_runner::TestCaseError;
 
     /// An SPD matrix `AᵀA + εI` from arbitrary entries, and a right-hand side.
     fn spd<const N: usize>(a: &[f64], b: &[f64]) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
@@ -83,22 +84,39 @@ mod tests {
         )
     }
 
+    /// The residual `M x − b` is at rounding level, and x equals nalgebra's Cholesky solve to
+    /// within rounding times the condition number; both bounds grow with `N` as the rounding
+    /// error of an `N`-term inner product does (`N · 1e-14` and `N/6 · 1e-14 · cond`).
+    fn check_against_cholesky<const N: usize>(a: &[f64], b: &[f64]) -> Result<(), TestCaseError> {
+        let (m, b) = spd::<N>(a, b);
+        let x = solve(&m, &b).expect("SPD");
+        let reference = Cholesky::new(m).expect("SPD").solve(&b);
+        let n = N as f64;
+        // Backward stable: the residual is rounding of ‖M‖‖x‖, whatever the condition.
+        prop_assert!((m * x - b).norm() <= n * 1e-14 * m.norm() * x.norm());
+        // Forward error, like any stable solve: rounding times the condition number.
+        let cond = m.norm() * m.try_inverse().expect("SPD").norm();
+        prop_assert!((x - reference).norm() <= n / 6.0 * 1e-14 * cond * reference.norm());
+        Ok(())
+    }
+
     proptest! {
-        /// The residual `M x − b` is at rounding level, and x equals nalgebra's Cholesky solve
-        /// to within rounding times the condition number.
+        /// The size of the pile press's mass matrix.
         #[test]
         fn solves_spd_systems(
             a in prop::collection::vec(-3.0..3.0f64, 36),
             b in prop::collection::vec(-10.0..10.0f64, 6),
         ) {
-            let (m, b) = spd::<6>(&a, &b);
-            let x = solve(&m, &b).expect("SPD");
-            let reference = Cholesky::new(m).expect("SPD").solve(&b);
-            // Backward stable: the residual is rounding of ‖M‖‖x‖, whatever the condition.
-            prop_assert!((m * x - b).norm() <= 6.0 * 1e-14 * m.norm() * x.norm());
-            // Forward error, like any stable solve: rounding times the condition number.
-            let cond = m.norm() * m.try_inverse().expect("SPD").norm();
-            prop_assert!((x - reference).norm() <= 1e-14 * cond * reference.norm());
+            check_against_cholesky::<6>(&a, &b)?;
+        }
+
+        /// The size of the largest chain in the benches, where the column updates run longest.
+        #[test]
+        fn solves_large_spd_systems(
+            a in prop::collection::vec(-3.0..3.0f64, 32 * 32),
+            b in prop::collection::vec(-10.0..10.0f64, 32),
+        ) {
+            check_against_cholesky::<32>(&a, &b)?;
         }
     }
 
