@@ -3,8 +3,9 @@
 //!
 //! 1. Conservative variants ([`PilePress::conservative`], [`BoomLiftParams::conservative`]):
 //!    Dopri5 at rtol = atol = 1e-10 keeps the relative energy drift below 1e-8 over 20 s from
-//!    random admissible states (the pile press; the boom lift only at 1e-12, see
-//!    [`boom_lift_dopri5_conserves_energy`]); RK4's drift falls at fourth order as h halves.
+//!    random admissible states (the pile press; the boom lift on the textbook |E − E₀|/|E₀|, and
+//!    on the energy of its motion only at 1e-12, see [`boom_lift_dopri5_conserves_energy`]);
+//!    RK4's drift falls at fourth order as h halves.
 //! 2. Power balance at random states of the damped, driven models (the crate's and an
 //!    independent one), and the work–energy balance along whole scenario runs.
 //! 3. The mass matrix is symmetric positive definite at random admissible states; the pile press
@@ -936,13 +937,15 @@ fn excess_energy<L: Lagrangian<N>, const N: usize>(
 
 /// Dopri5 at rtol = atol = 1e-10 over 20 s on the conservative boom lift.
 ///
-/// **The figure (relative drift < 1e-8) is not met here**, and not because of the
-/// model: the motion is a small oscillation about a static equilibrium (±2 mrad of luffing
+/// The figure (relative drift < 1e-8) **is met on the textbook measure
+/// `|E − E₀|/|E₀|`** with the model's own datum (worst ~2.5e-10, asserted), **and not on the
+/// measure the suite uses elsewhere**, relative to the energy of the motion, which the weight's
+/// potential does not dilute. Not because of the model: the motion is a small oscillation about a static equilibrium (±2 mrad of luffing
 /// against a 3.3e7 N/m oil column) in coordinates of order 0.1–1, so the error control, which
 /// is relative to |q| and absolute at 1e-10, allows errors of ~1e-8 of the *oscillation*
 /// per step, over ~10⁴ steps. The measured drift relative to the energy of the motion is up
 /// to ~7e-7, and it falls in proportion to the tolerance. What this property asserts
-/// instead: the drift stays below 1e-6 at 1e-10; it is integration error — it falls by more
+/// on that measure: the drift stays below 1e-6 at 1e-10; it is integration error — it falls by more
 /// than 10 when the tolerances are tightened from 1e-8 to 1e-10 — not a non-conservative
 /// term left in the conservative variant, which would not converge away; and at
 /// rtol = atol = 1e-12 it is below the 1e-8 (see docs/testing.md).
@@ -951,6 +954,7 @@ fn boom_lift_dopri5_conserves_energy() {
     let ratio = Cell::new(f64::INFINITY);
     let tightest = Cell::new(0.0_f64);
     let ratio_tight = Cell::new(f64::INFINITY);
+    let total = Cell::new(0.0_f64);
     run(
         "boom lift (conservative), Dopri5 1e-10, 20 s",
         "relative drift",
@@ -962,14 +966,27 @@ fn boom_lift_dopri5_conserves_energy() {
                 excess_energy(&m, &q, &qd, u_eq) >= 10.0,
                 "too close to rest"
             );
-            let drift = |tol: f64| -> Result<f64, TestCaseError> {
+            let drift = |tol: f64| -> Result<(f64, f64), TestCaseError> {
                 let sol = dopri5(tol)
                     .solve_lagrangian(&m, 0.0, &q, &qd, 20.0)
                     .map_err(fail)?;
                 prop_assert_eq!(sol.stop, StopReason::Finished);
-                Ok(relative_energy_drift(&m, &sol, u_eq))
+                Ok((
+                    relative_energy_drift(&m, &sol, u_eq),
+                    drift_of_total_energy(&m, &sol),
+                ))
             };
-            let (fine, coarse, tight) = (drift(1e-10)?, drift(1e-8)?, drift(1e-12)?);
+            let ((fine, fine_total), (coarse, _), (tight, _)) =
+                (drift(1e-10)?, drift(1e-8)?, drift(1e-12)?);
+            // The figure on the textbook measure, |E − E₀|/|E₀| with the model's own
+            // datum (the ground); diluted ~10³× by the weight's U, so the stricter measure
+            // above is asserted as well.
+            prop_assert!(
+                fine_total < 1e-8,
+                "|E − E₀|/|E₀| = {:e} at 1e-10",
+                fine_total
+            );
+            total.set(total.get().max(fine_total));
             prop_assert!(fine < 1e-6, "relative energy drift {:e} at 1e-10", fine);
             prop_assert!(
                 coarse > 10.0 * fine,
@@ -999,6 +1016,23 @@ fn boom_lift_dopri5_conserves_energy() {
         ratio_tight.get(),
         tightest.get()
     );
+    // The textbook |E − E₀|/|E₀|, with U measured from the model's own datum (the ground),
+    // which dilutes the drift by U/(T + U − U_eq), 10³ or more.
+    eprintln!(
+        "[figure] boom lift: worst |E − E₀|/|E₀| at rtol = atol = 1e-10 (model's datum): {:.2e}",
+        total.get()
+    );
+}
+
+/// `max |E − E₀| / |E₀|` over the accepted steps, with `E` the model's Jacobi energy on its
+/// own datum: the textbook measure, which a large constant part of `U` dilutes (see
+/// [`energy_scale`] for the measure the other properties use).
+fn drift_of_total_energy<L: Lagrangian<N>, const N: usize>(model: &L, sol: &Solution<N, 2>) -> f64 {
+    let e0 = model.energy(sol.t[0], &sol.q(0), &sol.qd(0)).jacobi;
+    (0..sol.len())
+        .map(|i| (model.energy(sol.t[i], &sol.q(i), &sol.qd(i)).jacobi - e0).abs())
+        .fold(0.0_f64, f64::max)
+        / e0.abs()
 }
 
 #[test]
