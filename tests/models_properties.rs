@@ -98,17 +98,25 @@ fn energy_scale<L: Lagrangian<N>, const N: usize>(
         .fold(0.0_f64, f64::max)
 }
 
+/// `h(0)` and the largest `|h(t) − h(0)|` over the accepted steps (`h` Jacobi's energy).
+fn largest_energy_change<L: Lagrangian<N>, const N: usize>(
+    model: &L,
+    sol: &Solution<N, 2>,
+) -> (f64, f64) {
+    let e0 = model.energy(sol.t[0], &sol.q(0), &sol.qd(0)).jacobi;
+    let change = (0..sol.len())
+        .map(|i| (model.energy(sol.t[i], &sol.q(i), &sol.qd(i)).jacobi - e0).abs())
+        .fold(0.0_f64, f64::max);
+    (e0, change)
+}
+
 /// Largest `|h(t) − h(0)|` over the accepted steps, relative to [`energy_scale`].
 fn relative_energy_drift<L: Lagrangian<N>, const N: usize>(
     model: &L,
     sol: &Solution<N, 2>,
     u_eq: f64,
 ) -> f64 {
-    let e0 = model.energy(sol.t[0], &sol.q(0), &sol.qd(0)).jacobi;
-    let drift = (0..sol.len())
-        .map(|i| (model.energy(sol.t[i], &sol.q(i), &sol.qd(i)).jacobi - e0).abs())
-        .fold(0.0_f64, f64::max);
-    drift / energy_scale(model, sol, u_eq)
+    largest_energy_change(model, sol).1 / energy_scale(model, sol, u_eq)
 }
 
 fn dopri5(tol: f64) -> Dopri5 {
@@ -940,15 +948,16 @@ fn excess_energy<L: Lagrangian<N>, const N: usize>(
 /// The figure (relative drift < 1e-8) **is met on the textbook measure
 /// `|E − E₀|/|E₀|`** with the model's own datum (worst ~2.5e-10, asserted), **and not on the
 /// measure the suite uses elsewhere**, relative to the energy of the motion, which the weight's
-/// potential does not dilute. Not because of the model: the motion is a small oscillation about a static equilibrium (±2 mrad of luffing
-/// against a 3.3e7 N/m oil column) in coordinates of order 0.1–1, so the error control, which
-/// is relative to |q| and absolute at 1e-10, allows errors of ~1e-8 of the *oscillation*
-/// per step, over ~10⁴ steps. The measured drift relative to the energy of the motion is up
-/// to ~7e-7, and it falls in proportion to the tolerance. What this property asserts
-/// on that measure: the drift stays below 1e-6 at 1e-10; it is integration error — it falls by more
-/// than 10 when the tolerances are tightened from 1e-8 to 1e-10 — not a non-conservative
-/// term left in the conservative variant, which would not converge away; and at
-/// rtol = atol = 1e-12 it is below the 1e-8 (see docs/testing.md).
+/// potential does not dilute. Not because of the model: the motion is a small oscillation about
+/// a static equilibrium (±2 mrad of luffing against a 3.3e7 N/m oil column) in coordinates of
+/// order 0.1–1, so the error control, which is relative to |q| and absolute at 1e-10, allows
+/// errors of ~1e-8 of the *oscillation* per step, over ~10⁴ steps. The measured drift relative
+/// to the energy of the motion is up to ~7e-7, and it falls in proportion to the tolerance. What
+/// this property asserts on that measure: the drift stays below 1e-6 at 1e-10; it is
+/// integration error — it falls by more than 10 when the tolerances are tightened from 1e-8 to
+/// 1e-10 — not a non-conservative term left in the conservative variant, which would not
+/// converge away; and at rtol = atol = 1e-12 it is below the 1e-8 (see
+/// docs/testing.md).
 #[test]
 fn boom_lift_dopri5_conserves_energy() {
     let ratio = Cell::new(f64::INFINITY);
@@ -1028,11 +1037,8 @@ fn boom_lift_dopri5_conserves_energy() {
 /// own datum: the textbook measure, which a large constant part of `U` dilutes (see
 /// [`energy_scale`] for the measure the other properties use).
 fn drift_of_total_energy<L: Lagrangian<N>, const N: usize>(model: &L, sol: &Solution<N, 2>) -> f64 {
-    let e0 = model.energy(sol.t[0], &sol.q(0), &sol.qd(0)).jacobi;
-    (0..sol.len())
-        .map(|i| (model.energy(sol.t[i], &sol.q(i), &sol.qd(i)).jacobi - e0).abs())
-        .fold(0.0_f64, f64::max)
-        / e0.abs()
+    let (e0, change) = largest_energy_change(model, sol);
+    change / e0.abs()
 }
 
 #[test]
