@@ -77,25 +77,26 @@ impl<const N: usize> EquationsOfMotion<N> {
             & all_finite(self.dissipation_forces.as_slice())
             & all_finite(self.potential_gradient.as_slice())
             & all_finite(rhs.as_slice());
-        if finite {
-            if let Some(qdd) = spd::solve(&self.mass_matrix, &rhs) {
-                if all_finite(qdd.as_slice()) {
-                    return Ok(qdd);
-                }
-            }
+        if !finite {
+            return Err(self.non_finite_term(t));
         }
-        self.accelerations_or_error(t)
+        // The factorisation can also succeed on a matrix so ill-conditioned that the solve
+        // overflows: that is refused the same way.
+        spd::solve(&self.mass_matrix, &rhs)
+            .filter(|qdd| all_finite(qdd.as_slice()))
+            .ok_or(Error::MassMatrixNotPositiveDefinite { t })
     }
 
-    /// [`accelerations`](Self::accelerations) on its slow path: finds the term that is not
-    /// finite, or the failed factorisation, for the error message.
+    /// The error for the first term (or the forcing) that is not finite: the search that
+    /// [`accelerations`](Self::accelerations) skips on its common path, run only once the
+    /// branch-free test has failed.
     #[cold]
-    fn accelerations_or_error(&self, t: f64) -> Result<SVector<f64, N>, Error> {
+    fn non_finite_term(&self, t: f64) -> Error {
         if let Some(k) = self.mass_matrix.iter().position(|x| !x.is_finite()) {
-            return Err(Error::NonFinite {
+            return Error::NonFinite {
                 t,
                 quantity: format!("mass matrix entry ({}, {})", k % N, k / N),
-            });
+            };
         }
         for (what, v) in [
             ("generalised force Q", &self.generalized_forces),
@@ -104,27 +105,15 @@ impl<const N: usize> EquationsOfMotion<N> {
             ("potential gradient ∂U/∂q", &self.potential_gradient),
         ] {
             if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-                return Err(Error::NonFinite {
+                return Error::NonFinite {
                     t,
                     quantity: format!("{what} [{i}] = {}", v[i]),
-                });
+                };
             }
         }
-        let rhs = self.forcing();
-        if !rhs.iter().all(|x| x.is_finite()) {
-            return Err(Error::NonFinite {
-                t,
-                quantity: "forcing Q − h − ∂Φ/∂q̇ − ∂U/∂q (the sum overflows)".into(),
-            });
-        }
-        let qdd = spd::solve(&self.mass_matrix, &rhs)
-            .ok_or(Error::MassMatrixNotPositiveDefinite { t })?;
-        if qdd.iter().all(|x| x.is_finite()) {
-            Ok(qdd)
-        } else {
-            // The factorisation can succeed on a matrix so ill-conditioned that the solve
-            // overflows.
-            Err(Error::MassMatrixNotPositiveDefinite { t })
+        Error::NonFinite {
+            t,
+            quantity: "forcing Q − h − ∂Φ/∂q̇ − ∂U/∂q (the sum overflows)".into(),
         }
     }
 }

@@ -6,11 +6,8 @@
 //! through the plumb line), although `atan2` is smooth there. [`atan2`] is exact at every point
 //! other than the origin, for every [`DualScalar`] the crate evaluates energies with.
 //!
-//! Other behaviours of num-dual 0.15 to know when writing energies (measured; see
-//! `docs/dynamics.md`): `x.powf(p)` at `x = 0` is NaN, value included, for non-integer `p < 3`
-//! (write `x * x` or `x.powi(n)` for integer powers, and branch on `x.re() > 0.0` for contact laws
-//! such as `δ^1.5`); `x.sqrt()` at `x = 0` has a NaN derivative (the derivative is infinite
-//! there); and `%` on dual numbers panics (`unimplemented!` in num-dual).
+//! num-dual's other non-exact points (`powf` and `sqrt` at 0, `%`), and what to write instead,
+//! are listed in `docs/dynamics.md`, "Writing energies".
 
 use crate::DualScalar;
 
@@ -34,7 +31,7 @@ use crate::DualScalar;
 /// let theta = atan2(Dual64::from(1.0), x);
 /// assert_eq!(theta.re, std::f64::consts::FRAC_PI_2);
 /// assert!((theta.eps + 1.0).abs() < 1e-15);
-/// // num-dual's own atan2 divides by x:
+/// // num-dual's own atan2 divides by x (this line fails, as a canary, once num-dual fixes it):
 /// assert!(Dual64::from(1.0).atan2(x).eps.is_nan());
 /// ```
 pub fn atan2<D: DualScalar>(y: D, x: D) -> D {

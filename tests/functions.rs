@@ -4,7 +4,7 @@
 
 use lagrangian::functions::atan2;
 use lagrangian::kinematics::{self, Kinematics};
-use lagrangian::num_dual::{hessian, Dual2Vec64, Dual64, DualNum};
+use lagrangian::num_dual::{hessian, Dual2Vec64};
 use lagrangian::{derive_equations_of_motion, DualScalar, Dynamics, EquationsOfMotion, Lagrangian};
 use nalgebra::{vector, SVector};
 use proptest::prelude::*;
@@ -96,14 +96,6 @@ proptest! {
             check(x, y)?;
         }
     }
-}
-
-#[test]
-fn num_dual_atan2_is_nan_on_the_vertical_and_ours_is_not() {
-    // If num-dual fixes its atan2, this test fails and `functions::atan2` can be reconsidered.
-    let x = Dual64::from(0.0).derivative();
-    assert!(Dual64::from(2.0).atan2(x).eps.is_nan());
-    assert_eq!(atan2(Dual64::from(2.0), x).eps, -0.5);
 }
 
 #[test]
