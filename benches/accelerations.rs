@@ -5,13 +5,13 @@
 //! Chains of N = 2, 4, 8, 16, 32, all three paths at every N. N = 32 is cheap to build although
 //! the generic path's `Dual2SVec<f64, 32>` carries a 32 × 32 Hessian (8 KiB) in every value: on
 //! the shared 2-core machine, alternating the two versions of this file, the bench crate compiled
-//! in 3.8–4.2 s with N ≤ 16 and 4.7–5.7 s with N = 32 (`cargo bench --bench accelerations
+//! in 3.8–4.2 s with N ≤ 16 and 4.7–5.7 s with N = 32 (`cargo bench -p lagrangian-benches --bench accelerations
 //! --no-run` after a change to this file, the library already built; to rerun, time it at
 //! commit 4d133d9 and at its parent with N = 32 removed). The run needs between 768 KiB and
 //! 1 MiB of stack (it overflows under `ulimit -s 768`, passes under `ulimit -s 1024`), within the
 //! 8 MiB of the main thread and the 2 MiB of a spawned one.
 //!
-//! Run: `cargo bench --bench accelerations`, then `python3 benches/scaling_fit.py` for the table
+//! Run: `cargo bench -p lagrangian-benches --bench accelerations`, then `python3 benches/scaling_fit.py` for the table
 //! and the growth exponents.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};

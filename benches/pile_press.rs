@@ -1,12 +1,12 @@
 //! The pile-press equations of motion: `accelerations` by the AD paths against the hand-derived
-//! closed form of the same equations (`benches/support/pile_press_closed_form.rs`, tested to
+//! closed form of the same equations (`tests/support/pile_press_closed_form.rs`, tested to
 //! agree in `tests/pile_press_closed_form.rs`).
 //!
-//! Run: `cargo bench --bench pile_press`.
+//! Run: `cargo bench -p lagrangian-benches --bench pile_press`.
 
-#[path = "support/pile_press_closed_form.rs"]
+#[path = "../tests/support/pile_press_closed_form.rs"]
 mod closed_form;
-#[path = "support/pile_press_energies.rs"]
+#[path = "../tests/support/pile_press_energies.rs"]
 mod energies;
 
 use criterion::{criterion_group, criterion_main, Criterion};

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Fit the growth exponent of `accelerations` against N from criterion's saved medians.
 
-Run after `cargo bench --bench accelerations`:  python3 benches/scaling_fit.py
+Run after `cargo bench -p lagrangian-benches --bench accelerations`:  python3 benches/scaling_fit.py
 Prints the median of every path at every N, the ratio to the closed form, the local exponent
 log2(t(2N) / t(N)) between successive chains, and per path the least-squares slope of log(time)
 against log(N) over every N >= 4 that path has results for (N = 4, 8, 16, 32 when the bench ran
@@ -14,7 +14,7 @@ import sys
 
 root = pathlib.Path(__file__).resolve().parent.parent / "target" / "criterion" / "chain_accelerations"
 if not root.is_dir():
-    sys.exit(f"no criterion results under {root}: run `cargo bench --bench accelerations` first")
+    sys.exit(f"no criterion results under {root}: run `cargo bench -p lagrangian-benches --bench accelerations` first")
 
 paths = ["generic_ad", "kinematics_ad", "bodies_ad", "closed_form"]
 medians = {}

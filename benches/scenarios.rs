@@ -7,7 +7,7 @@
 //! The runs here take no maximum step (the models' own `simulate` uses 10 ms so that every output
 //! sample is resolved): the tolerance alone sets the step.
 //!
-//! Run: `cargo bench --bench scenarios`. The table of steps, evaluations and errors is printed
+//! Run: `cargo bench -p lagrangian-benches --bench scenarios`. The table of steps, evaluations and errors is printed
 //! before criterion times each run.
 
 use criterion::{criterion_group, criterion_main, Criterion};

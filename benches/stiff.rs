@@ -17,7 +17,7 @@
 //! explicit reference would take millions of steps held by stability alone), and its runs have
 //! no maximum step either (the scenario's default 10 ms cap is for the plotted outputs).
 //!
-//! Run: `cargo bench --bench stiff` (about 8 minutes: the explicit run of the stiff pile press
+//! Run: `cargo bench -p lagrangian-benches --bench stiff` (about 8 minutes: the explicit run of the stiff pile press
 //! takes ~20 s per iteration).
 
 use criterion::{criterion_group, criterion_main, Criterion};

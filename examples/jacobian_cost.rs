@@ -22,9 +22,9 @@
 //!
 //! Usage: `jacobian_cost <function> <count>`; `jacobian_cost` alone lists the functions.
 
-#[path = "../benches/support/pile_press_closed_form.rs"]
+#[path = "../tests/support/pile_press_closed_form.rs"]
 mod closed_form;
-#[path = "../benches/support/pile_press_energies.rs"]
+#[path = "../tests/support/pile_press_energies.rs"]
 mod energies;
 
 use energies::{PaperEnergies, PaperKinematics};

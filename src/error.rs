@@ -320,6 +320,7 @@ impl fmt::Display for Short {
 
 /// The factor of largest magnitude among `factors`: the one to name when a product of valid
 /// parameters overflows (in practice one value is absurdly large, the one a user mistyped).
+#[cfg_attr(not(feature = "models"), allow(dead_code))]
 pub(crate) fn largest<'a>(factors: &[(&'a str, f64)]) -> (&'a str, f64) {
     factors
         .iter()

@@ -9,7 +9,7 @@
 //! RADAU at `rtol = atol = h0 = 1.1e-18` in extended precision.
 //!
 //! Run with `-- --nocapture` for the tables quoted in `docs/integrators.md`. The tolerance sweeps
-//! are opt-in: `RODAS_SWEEP=1 cargo test --test integrate_stiff -- --nocapture` (a few seconds
+//! are opt-in: `RODAS_SWEEP=1 cargo test --test suite integrate_stiff:: -- --nocapture` (a few seconds
 //! in debug builds).
 
 // rodas.f's end points are kept as it printed them (`%.16e`), one digit beyond f64's.

@@ -675,7 +675,7 @@ fn random_system(a: &[f64], c: &[f64], k: &[f64]) -> Linearization<4> {
 }
 
 /// 500 systems of [`random_system`] from a fixed seed: the same checks, and the worst figures
-/// printed (`cargo test --test modes random_systems -- --nocapture`) for docs/analysis.md.
+/// printed (`cargo test --test suite modes:: random_systems -- --nocapture`) for docs/analysis.md.
 #[test]
 fn random_systems_worst_residuals() {
     let mut state = 0x2545_f491_4f6c_dd1du64;

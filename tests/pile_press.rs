@@ -311,7 +311,7 @@ fn slew_brake_coefficient_depends_on_the_sway_phase() {
 }
 
 /// The calibration of the drive constants, rerunnable:
-/// `cargo test --release --test pile_press -- --ignored --nocapture`.
+/// `cargo test --release --test suite pile_press:: -- --ignored --nocapture`.
 /// Prints the scans that chose the defaults (see docs/models/pile-press.md, "Calibration").
 #[test]
 #[ignore = "calibration scan (about 15 s in release); run on demand"]
@@ -406,7 +406,7 @@ fn calibration_scans() {
     }
 }
 
-#[path = "../benches/support/pile_press_closed_form.rs"]
+#[path = "support/pile_press_closed_form.rs"]
 mod closed_form;
 
 /// The model against the independent hand derivation of the benchmarks (M = m₄EᵀE + diag, h =

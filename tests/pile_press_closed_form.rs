@@ -1,10 +1,10 @@
-//! The hand-derived pile-press equations (`benches/support/pile_press_closed_form.rs`, the
+//! The hand-derived pile-press equations (`tests/support/pile_press_closed_form.rs`, the
 //! performance baseline) against the AD path at random states: both must describe the same
 //! machine before comparing their speed means anything.
 
-#[path = "../benches/support/pile_press_closed_form.rs"]
+#[path = "support/pile_press_closed_form.rs"]
 mod closed_form;
-#[path = "../benches/support/pile_press_energies.rs"]
+#[path = "support/pile_press_energies.rs"]
 mod energies;
 
 use energies::{PaperEnergies, PaperKinematics};

@@ -16,7 +16,7 @@
 //!   angle.
 //!
 //! Every property runs through a [`TestRunner`] so that the worst figure over all cases is
-//! printed at the end (`cargo test --test properties -- --nocapture`); `docs/testing.md` quotes
+//! printed at the end (`cargo test --test suite properties:: -- --nocapture`); `docs/testing.md` quotes
 //! those figures. Failing seeds are persisted in `proptest-regressions/properties.txt`.
 
 #[path = "support/figure_runner.rs"]

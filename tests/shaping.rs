@@ -6,7 +6,7 @@
 //! the analytic V(ω, ζ); `apply` against the convolution evaluated pointwise; bad inputs
 //! refused by name.
 //!
-//! `cargo test --test shaping -- --nocapture` prints the figures quoted in `docs/shaping.md`.
+//! `cargo test --test suite shaping:: -- --nocapture` prints the figures quoted in `docs/shaping.md`.
 
 use lagrangian::integrate::{Dopri5, OdeSystem, Options, Problem, Solver};
 use lagrangian::models::drives::{HydraulicMotor, Profile};

@@ -1,8 +1,14 @@
 //! Machine models, each a plain implementation of [`Lagrangian`](crate::Lagrangian), and the
 //! drive, brake and friction characteristics they share.
+//!
+//! The two machines of the papers, [`pile_press`] and [`boom_lift`], are behind the default
+//! feature `models`; [`drives`] is always there (the command shaping of [`crate::shaping`] and
+//! a user's own models build on it).
 
+#[cfg(feature = "models")]
 pub mod boom_lift;
 pub mod drives;
+#[cfg(feature = "models")]
 pub mod pile_press;
 
 use crate::Error;
@@ -23,6 +29,7 @@ pub struct SimulationFailure<T> {
 }
 
 impl<T> SimulationFailure<T> {
+    #[cfg_attr(not(feature = "models"), allow(dead_code))]
     pub(crate) fn new(error: Error, partial: T) -> Self {
         SimulationFailure {
             error,

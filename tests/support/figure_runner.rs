@@ -19,7 +19,7 @@ pub fn run<S: Strategy>(
     let worst = Cell::new(0.0_f64);
     let passed = Cell::new(0u32);
     let rejected = Cell::new(0u32);
-    let mut runner = TestRunner::new(crate::seeds::seeded(config, name));
+    let mut runner = TestRunner::new(super::seeds::seeded(config, name));
     let result = runner.run(&strategy, |v| {
         let x = test(v).inspect_err(|e| {
             if matches!(e, TestCaseError::Reject(_)) {
