@@ -3,8 +3,8 @@
 //! conservation of the conservative variant, the footstep formulas and the calibrated scenario.
 
 use lagrangian::models::pile_press::{
-    fit_footsteps_to_table1, footstep_forces, footstep_forces_dynamic, PilePress, PilePressParams,
-    Scenario, TABLE1_PAPER,
+    fit_footsteps_to_table1, footstep_forces, footstep_forces_dynamic, HookStiffness, PilePress,
+    PilePressParams, Scenario, TABLE1_PAPER,
 };
 use lagrangian::{Dynamics, Error, Lagrangian};
 use nalgebra::{vector, SVector};
@@ -41,6 +41,62 @@ fn static_equilibrium_is_exact() {
     // The same equilibrium anywhere along the rope (R·q1 = q2) and at any slewing angle.
     let q = vector![100.0, 100.0 * p.r, 0.0, 0.0, 0.7 * p.i2, 0.7];
     assert!(m.potential_gradient(0.0, &q).rows(1, 5).amax() < 1e-7);
+}
+
+#[test]
+fn hook_stiffness_readings_keep_the_statics_and_set_the_rope_mode() {
+    // Both readings of eqs. (17)–(20) (issue 19 item 7): the hook stiffness c²S₁ and damping
+    // c²K with c = a as printed and c = 1 with S₁, K the hook's. Checked against the hand
+    // linearisation of the hoist (drum θ₁ through R, pile m₄ on the rope) and its closed-form
+    // rope mode √(c²S₁(R²/θ₁ + 1/m₄)), and the same static state in both.
+    for (reading, c) in [
+        (HookStiffness::Printed, 6.0),
+        (HookStiffness::S1AtHook, 1.0),
+    ] {
+        let p = PilePressParams {
+            hook_stiffness: reading,
+            ..PilePressParams::zyj860b()
+        };
+        let m = PilePress::new(p.clone(), Scenario::paper()).unwrap();
+        let (q, qd) = m.static_equilibrium();
+        let f = m.rope_fall_force(&q);
+        assert!(
+            (f - p.m4 * p.g / p.falls).abs() < 1e-9 * f,
+            "{reading:?}: {f}"
+        );
+        assert!(m.accelerations(0.0, &q, &qd).unwrap().amax() < 1e-9);
+        let lin = m.linearization().unwrap();
+        let c2 = c * c;
+        for ((i, j), k) in [
+            ((0, 0), c2 * p.s1 * p.r * p.r),
+            ((0, 1), -c2 * p.s1 * p.r),
+            ((1, 1), c2 * p.s1),
+        ] {
+            let got = lin.stiffness[(i, j)];
+            assert!(
+                (got - k).abs() < 1e-9 * k.abs(),
+                "{reading:?} K[{i},{j}] {got} vs {k}"
+            );
+        }
+        assert!((lin.damping[(1, 1)] - c2 * p.k).abs() < 1e-9 * c2 * p.k);
+        let rope = (c2 * p.s1 * (p.r * p.r / p.theta1 + 1.0 / p.m4)).sqrt();
+        let undamped = lin.undamped_modes().unwrap();
+        assert!(
+            undamped
+                .modes
+                .iter()
+                .any(|mode| (mode.omega - rope).abs() < 1e-9 * rope),
+            "{reading:?}: rope mode {rope} rad/s"
+        );
+        // The damped rope force at a slack-rate state: (c·S₁Δl + c²K(Rq̇₁ − q̇₂))/a.
+        let qd = nalgebra::vector![1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let damped = m.rope_fall_force_damped(&q, &qd);
+        let expected = f + c2 * p.k * p.r / p.falls;
+        assert!(
+            (damped - expected).abs() < 1e-9 * expected,
+            "{damped} vs {expected}"
+        );
+    }
 }
 
 /// Eq. (14) as it should read: the paper's f₀ replaced by the rope length f = f_Q − q₂ (the paper

@@ -81,6 +81,10 @@ const KEY_DOCS: &[(&str, &str)] = &[
         "N·m/rad, slewing-drive torsional stiffness (Appendix)",
     ),
     ("k", "N·s/m, damping of one rope fall (Appendix)"),
+    (
+        "hook_stiffness",
+        "\"a2_s1\" as printed (hook a²·S1, a²·K) or \"s1\" (S1, K the hook's)",
+    ),
     ("f_q", "m, rope length at q2 = 0 (Appendix)"),
     ("l", "m, boom radius L (Appendix)"),
     ("l2", "m, boom mass radius L2 (Appendix)"),
@@ -130,7 +134,7 @@ const KEY_DOCS: &[(&str, &str)] = &[
     ),
     (
         "slew_brake_torque",
-        "N·m, slewing brake sliding torque (calibrated: k after brake)",
+        "N·m, slewing brake sliding torque (holds the relief torque)",
     ),
     (
         "slew_brake_slip_speed",

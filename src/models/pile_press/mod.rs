@@ -40,6 +40,7 @@
 //!
 //! [`docs/models/pile-press.md`]: https://github.com/lagrangian-rs/lagrangian/blob/main/docs/models/pile-press.md
 
+pub mod comparison;
 #[cfg(feature = "io")]
 pub mod config;
 mod footsteps;
@@ -53,8 +54,8 @@ pub use footsteps::{
     fit_footsteps_to_table1, footstep_forces, footstep_forces_dynamic, FootstepFit, FootstepLoads,
     SectorRange, TABLE1_PAPER, TABLE4_MEASURED,
 };
-pub use params::{PilePressParams, STIFF_SLIP_SPEED};
-pub use run::{PilePressRun, Sample, Summary, Table1Row};
+pub use params::{HookStiffness, PilePressParams, STIFF_SLIP_SPEED};
+pub use run::{PilePressRun, Sample, Summary, Table1Row, Table4Row};
 pub use scenario::{Scenario, BYTES_PER_SAMPLE, MAX_OUTPUT_SAMPLES};
 pub use shaped::CommandShapers;
 
@@ -199,22 +200,29 @@ impl PilePress {
         -q[1] + self.p.f_q
     }
 
-    /// The stretch of one rope fall `Δl = m₄g/(aS₁) + a(Rq₁ − q₂)` \[m\] (eq. (20)).
+    /// The stretch of one rope fall `Δl = m₄g/(aS₁) + a(Rq₁ − q₂)` \[m\] (eq. (20)); with
+    /// [`HookStiffness::S1AtHook`] the hook's stretch `m₄g/S₁ + (Rq₁ − q₂)`.
     pub fn rope_stretch<D: DualScalar>(&self, q: &SVector<D, 6>) -> D {
         let p = &self.p;
-        (q[0] * p.r - q[1]) * p.falls + p.m4 * p.g / (p.falls * p.s1)
+        let c = p.hook_factor();
+        (q[0] * p.r - q[1]) * c + p.m4 * p.g / (c * p.s1)
     }
 
-    /// The force in one rope fall, elastic part `S₁·Δl` \[N\].
+    /// The force in one rope fall, elastic part `S₁·Δl` \[N\] (as printed; with
+    /// [`HookStiffness::S1AtHook`] the hook's force `S₁·Δl` shared by the `a` falls).
     pub fn rope_fall_force(&self, q: &SVector<f64, 6>) -> f64 {
-        self.p.s1 * self.rope_stretch(q)
+        // c/a is exactly 1 as printed: the printed reading's numbers are unchanged bit for bit.
+        let p = &self.p;
+        p.s1 * self.rope_stretch(q) * (p.hook_factor() / p.falls)
     }
 
     /// The force in one rope fall with its damping term, `S₁·Δl + K·Δl̇`,
     /// `Δl̇ = a(Rq̇₁ − q̇₂)` \[N\] (eqs. (17), (20); K is zero in the conservative variant).
+    /// In general `(c·S₁Δl + c²K(Rq̇₁ − q̇₂))/a` with `c` = [`PilePressParams::hook_factor`].
     pub fn rope_fall_force_damped(&self, q: &SVector<f64, 6>, qd: &SVector<f64, 6>) -> f64 {
         let p = &self.p;
-        self.rope_fall_force(q) + self.damping() * p.falls * (p.r * qd[0] - qd[1])
+        let c = p.hook_factor();
+        self.rope_fall_force(q) + self.damping() * (c * c / p.falls) * (p.r * qd[0] - qd[1])
     }
 
     /// The hook load: the force of all `a` falls on the pile, `a·(S₁Δl + KΔl̇)` \[N\].
@@ -328,7 +336,8 @@ impl Lagrangian<6> for PilePress {
     fn dissipation<D: DualScalar>(&self, _t: D, _q: &SVector<D, 6>, qd: &SVector<D, 6>) -> D {
         let p = &self.p;
         let v = qd[0] * p.r - qd[1];
-        v * v * (0.5 * p.falls * p.falls * self.damping())
+        let c = p.hook_factor();
+        v * v * (0.5 * c * c * self.damping())
     }
 
     /// Eq. (23).

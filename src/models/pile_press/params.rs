@@ -47,6 +47,10 @@ pub struct PilePressParams {
     pub s2: f64,
     /// K: damping coefficient of one rope fall \[N·s/m\] (Appendix, eq. (17)).
     pub k: f64,
+    /// How S₁ and K enter the hoist rope: as printed in eqs. (17)–(20) (the hook stiffness
+    /// a²S₁ and damping a²K, the default) or as the hook's own (S₁, K), the alternative reading
+    /// that the paper's start time scale points to (see [`HookStiffness`]).
+    pub hook_stiffness: HookStiffness,
     /// f_Q: rope length from the boom tip to the pile at `q₂ = 0` \[m\] (Appendix, eq. (21)).
     pub f_q: f64,
     /// L: boom radius, slewing axis to boom tip B \[m\] (Appendix, eqs. (8)–(9)).
@@ -101,8 +105,9 @@ pub struct PilePressParams {
     pub slew_droop: f64,
     /// Relief-valve torque of the slewing motor \[N·m\].
     pub slew_relief_torque: f64,
-    /// Sliding torque of the slewing brake on the motor shaft \[N·m\] (calibrated to k = 1.03
-    /// after the slewing brake).
+    /// Sliding torque of the slewing brake on the motor shaft \[N·m\]: chosen to hold the slewing
+    /// motor's relief torque (300 N·m) with margin, not fitted; the rope force's excess after the
+    /// brake saturates in it (125 N at 400 N·m, 135 N at 800 N·m; `examples/pile_press_brake.rs`).
     pub slew_brake_torque: f64,
     /// Regularisation speed of the slewing brake \[rad/s\] (0.5 rad/s, 1 % of the running speed:
     /// k after the brake converges as it shrinks, and 0.5 is within 0.001 of the limit).
@@ -120,6 +125,37 @@ pub struct PilePressParams {
     pub footstep_spacing_x: f64,
     /// Footstep spacing along Y — the paper's `b` of eqs. (25), (29) \[m\].
     pub footstep_spacing_y: f64,
+}
+
+/// How the rope stiffness S₁ and damping K of the Appendix enter the hoist (issue 19 item 7).
+///
+/// As printed, eqs. (17)–(20) give the hook (the pile on `a` falls) the stiffness `a²S₁`
+/// = 39.3 MN/m and the damping `a²K`: a rope mode at 14 Hz, damped in ≈ 0.1 s. The paper's
+/// start (the force rising for ≈ 0.5 s, ≈ 5 s of ringing, the pile speed peaking at 0.279 m/s)
+/// fits a rope mode near 2.4 Hz, `√(S₁/m₄)`, which is what the same numbers give when S₁ and K
+/// are the hook's. Both keep the static rope-fall force `m₄g/a` and the holding torque `m₄gR`;
+/// the model's numbers for each are in `docs/models/pile-press.md` ("The rope's time scale").
+///
+/// ```
+/// use lagrangian::models::pile_press::{HookStiffness, PilePressParams};
+/// let mut p = PilePressParams::zyj860b();
+/// assert_eq!(p.hook_stiffness, HookStiffness::Printed);
+/// assert_eq!(p.hook_factor(), 6.0);
+/// p.hook_stiffness = HookStiffness::S1AtHook;
+/// assert_eq!(p.hook_factor(), 1.0);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
+pub enum HookStiffness {
+    /// Eqs. (17)–(20) as printed: `Δl = m₄g/(aS₁) + a(Rq₁ − q₂)`, `Φ = ½a²K(Rq̇₁ − q̇₂)²`;
+    /// hook stiffness `a²S₁` (`"a2_s1"` in a parameter file). The default.
+    #[default]
+    #[cfg_attr(feature = "io", serde(rename = "a2_s1"))]
+    Printed,
+    /// S₁ and K read as the hook's: `Δl = m₄g/S₁ + (Rq₁ − q₂)`, `Φ = ½K(Rq̇₁ − q̇₂)²`; hook
+    /// stiffness `S₁` (`"s1"` in a parameter file).
+    #[cfg_attr(feature = "io", serde(rename = "s1"))]
+    S1AtHook,
 }
 
 impl Default for PilePressParams {
@@ -174,6 +210,7 @@ impl PilePressParams {
             s1: 1_090_581.0,
             s2: 50.0,
             k: 2400.0,
+            hook_stiffness: HookStiffness::Printed,
             f_q: 12.0,
             l: 6.0,
             l2: 2.8,
@@ -320,6 +357,16 @@ impl PilePressParams {
     /// `R·q₁ = q₂`).
     pub fn static_rope_fall_force(&self) -> f64 {
         self.m4 * self.g / self.falls
+    }
+
+    /// The factor `c` of the hoist rope, `Δl = m₄g/(c·S₁) + c·(Rq₁ − q₂)` and
+    /// `Φ = ½c²K(Rq̇₁ − q̇₂)²`: the number of falls `a` as printed, 1 when S₁ and K are read as
+    /// the hook's ([`HookStiffness`]). The hook stiffness is `c²·S₁`.
+    pub fn hook_factor(&self) -> f64 {
+        match self.hook_stiffness {
+            HookStiffness::Printed => self.falls,
+            HookStiffness::S1AtHook => 1.0,
+        }
     }
 
     /// The torque that holds the pile on the hoist motor shaft, `∂U/∂q₁ = m₄·g·R` \[N·m\].

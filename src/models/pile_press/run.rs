@@ -1,7 +1,7 @@
 //! Running the scenario and the outputs at every sample: coordinates, rope and footstep forces,
 //! and the summary compared with the paper.
 
-use super::footsteps::{footstep_forces, footstep_forces_dynamic, TABLE1_PAPER};
+use super::footsteps::{footstep_forces, footstep_forces_dynamic, TABLE1_PAPER, TABLE4_MEASURED};
 use super::PilePress;
 use crate::analysis::{phase_coefficients, sector_stats, window_stats, PhaseCoefficient};
 use crate::integrate::{uniform_grid, Dopri5, Options, Problem, SecondOrder, Solver, Stats};
@@ -168,6 +168,31 @@ pub struct Table1Row {
     pub exit_angle_deg: f64,
 }
 
+/// One row of the Table 4 comparison: a footstep in a slewing sector, the model and the paper's
+/// theory (Table 1) against the paper's measurement (Table 4).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "io", derive(serde::Serialize))]
+pub struct Table4Row {
+    /// Footstep 1…4.
+    pub footstep: usize,
+    /// Sector `\[from, to\]` of q₆ \[°\].
+    pub sector_deg: [f64; 2],
+    /// Measured force at sector entry and exit, Table 4 \[N\].
+    #[cfg_attr(feature = "io", serde(rename = "measured_N"))]
+    pub measured_n: [f64; 2],
+    /// Computed force at sector entry and exit (as in [`Table1Row::computed_n`]) \[N\].
+    #[cfg_attr(feature = "io", serde(rename = "computed_N"))]
+    pub computed_n: [f64; 2],
+    /// The paper's theory, Table 1 \[N\].
+    #[cfg_attr(feature = "io", serde(rename = "theory_N"))]
+    pub theory_n: [f64; 2],
+    /// (computed − measured)/measured at entry and exit \[%\].
+    pub deviation_percent: [f64; 2],
+    /// (Table 1 − Table 4)/Table 4 at entry and exit: the paper's own theory against its
+    /// measurement \[%\].
+    pub theory_deviation_percent: [f64; 2],
+}
+
 /// The figures of a run compared with the paper (see the example `pile_press`).
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "io", derive(serde::Serialize))]
@@ -191,6 +216,19 @@ pub struct Summary {
     pub rope_force_max_slew_brake_n: f64,
     /// Time of that peak \[s\].
     pub rope_force_max_slew_brake_t_s: f64,
+    /// `Δ = F_max − F_mean` over the start window \[N\] (Table 3: 1506.8 N).
+    #[cfg_attr(feature = "io", serde(rename = "rope_force_excess_start_N"))]
+    pub rope_force_excess_start_n: f64,
+    /// `Δ = F_max − F_mean` over the slew-brake window \[N\] (Table 3: 258.0 N).
+    #[cfg_attr(feature = "io", serde(rename = "rope_force_excess_slew_brake_N"))]
+    pub rope_force_excess_slew_brake_n: f64,
+    /// Time from the start to the first peak of the rope-fall force that exceeds the start
+    /// window's mean by half its Δ \[s\] (paper: "increases for about 0.5 s", Fig. 20).
+    pub rope_force_rise_time_s: f64,
+    /// Time from the start to the last sample of the start window at which the rope-fall force
+    /// is off the window's mean by more than 10 % of its Δ \[s\] (paper: the pile speed
+    /// "oscillates for 5 s", Fig. 7; the force "varies tremendously in 5 s", Fig. 16).
+    pub rope_force_ringing_time_s: f64,
     /// k at the start (paper 1.19).
     pub k_dyn_start: f64,
     /// k after the slew brake (paper 1.03).
@@ -224,6 +262,23 @@ pub struct Summary {
     pub sway_q4_max_rad: f64,
     /// Time of max |q₄| \[s\] (paper 27 s).
     pub sway_q4_max_t_s: f64,
+    /// Mean slewing rate Ω = mean q̇₆ over the slewing phase \[rad/s\].
+    pub slew_rate_mean_rad_s: f64,
+    /// A quarter turn of the swing plane relative to the boom, `π/(2Ω)` \[s\]: a swing started
+    /// across the boom (q₄) by the slewing start lies in the boom plane (q₃) after it and across
+    /// the boom again after two (the paper's q₃ maximum at 15 s, q₄ at 27 s).
+    pub sway_precession_quarter_s: f64,
+    /// The windows in which the sway maxima are compared \[s\]: q₃ over `[½, 3/2]·π/(2Ω)`, where the
+    /// swing plane is nearer the boom plane; q₄ from `3/2·π/(2Ω)` to the slewing stop.
+    pub sway_windows_s: [[f64; 2]; 2],
+    /// max |q₃| in its window \[rad\] (paper 0.052 rad at 15 s); NaN if the window is empty.
+    pub sway_q3_window_max_rad: f64,
+    /// Its time \[s\].
+    pub sway_q3_window_max_t_s: f64,
+    /// max |q₄| in its window \[rad\] (paper 0.042 rad at 27 s); NaN if the window is empty.
+    pub sway_q4_window_max_rad: f64,
+    /// Its time \[s\].
+    pub sway_q4_window_max_t_s: f64,
     /// q₆ at the slew stop \[°\].
     pub slew_angle_at_30s_deg: f64,
     /// q₆ at the end of the run \[°\].
@@ -232,6 +287,12 @@ pub struct Summary {
     pub table1: Vec<Table1Row>,
     /// Largest |deviation| in Table 1 \[%\].
     pub table1_max_deviation_percent: f64,
+    /// Table 4 (measured) comparison, 12 rows.
+    pub table4: Vec<Table4Row>,
+    /// Largest |deviation| of the model from Table 4 \[%\].
+    pub table4_max_deviation_percent: f64,
+    /// Largest |deviation| of the paper's Table 1 from its Table 4 \[%\].
+    pub table4_theory_max_deviation_percent: f64,
     /// The damped small-oscillation modes about the static state ([`PilePress::modes`]).
     pub modes: Vec<ModeRow>,
     /// Number of samples.
@@ -381,6 +442,75 @@ impl PilePressRun {
         Ok(rows)
     }
 
+    /// Table 4 (the paper's measurement) against the model's footstep forces at the sectors'
+    /// entries and exits (as [`table1`](Self::table1)) and against the paper's theory (Table 1).
+    ///
+    /// # Errors
+    /// As [`table1`](Self::table1).
+    pub fn table4(&self, model: &PilePress) -> Result<Vec<Table4Row>, Error> {
+        let t1 = self.table1(model)?;
+        let pct = |a: f64, b: f64| (a - b) / b * 100.0;
+        Ok(t1
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let m = TABLE4_MEASURED[i / 3][i % 3];
+                let measured = [m.0, m.1];
+                Table4Row {
+                    footstep: r.footstep,
+                    sector_deg: r.sector_deg,
+                    measured_n: measured,
+                    computed_n: r.computed_n,
+                    theory_n: r.paper_n,
+                    deviation_percent: [
+                        pct(r.computed_n[0], measured[0]),
+                        pct(r.computed_n[1], measured[1]),
+                    ],
+                    theory_deviation_percent: [
+                        pct(r.paper_n[0], measured[0]),
+                        pct(r.paper_n[1], measured[1]),
+                    ],
+                }
+            })
+            .collect())
+    }
+
+    /// max |y| over the samples in `[from, to]` and its time; NaN for an empty window.
+    fn abs_max_in(&self, from: f64, to: f64, f: impl Fn(&Sample) -> f64) -> (f64, f64) {
+        self.samples
+            .iter()
+            .filter(|s| s.t >= from && s.t <= to)
+            .map(|s| (f(s).abs(), s.t))
+            .fold((f64::NAN, f64::NAN), |a, b| {
+                if a.0.is_nan() || b.0 > a.0 {
+                    b
+                } else {
+                    a
+                }
+            })
+    }
+
+    /// The start's time scale from the rope-fall force in the start window: the time to its
+    /// first peak above `mean + Δ/2` and the time to its last excursion beyond `mean ± Δ/10`
+    /// (NaN if there is none).
+    fn start_time_scale(&self, k0: &PhaseCoefficient) -> (f64, f64) {
+        let w: Vec<&Sample> = self
+            .samples
+            .iter()
+            .filter(|s| s.t >= k0.t0 && s.t <= k0.t1)
+            .collect();
+        let f = |i: usize| w[i].rope_fall_force;
+        let rise = (1..w.len().saturating_sub(1))
+            .find(|&i| f(i) > f(i - 1) && f(i) >= f(i + 1) && f(i) - k0.mean > 0.5 * k0.excess)
+            .map_or(f64::NAN, |i| w[i].t - k0.t0);
+        let ringing = w
+            .iter()
+            .filter(|s| (s.rope_fall_force - k0.mean).abs() > 0.1 * k0.excess)
+            .map(|s| s.t - k0.t0)
+            .fold(f64::NAN, f64::max);
+        (rise, ringing)
+    }
+
     /// The summary of the run against the paper.
     ///
     /// # Errors
@@ -417,7 +547,20 @@ impl PilePressRun {
         };
         let (q3m, q3t) = absmax(2);
         let (q4m, q4t) = absmax(3);
+        let omega = window_stats(&t, &self.column(|s| s.qd[5]), sc.slew_start, sc.slew_stop)?.mean;
+        let quarter = std::f64::consts::FRAC_PI_2 / omega.abs();
+        let sway_windows = [
+            [sc.slew_start + 0.5 * quarter, sc.slew_start + 1.5 * quarter],
+            [sc.slew_start + 1.5 * quarter, sc.slew_stop],
+        ];
+        let (q3w, q3wt) = self.abs_max_in(sway_windows[0][0], sway_windows[0][1], |s| s.q[2]);
+        let (q4w, q4wt) = self.abs_max_in(sway_windows[1][0], sway_windows[1][1], |s| s.q[3]);
+        let (rise, ringing) = self.start_time_scale(&k0);
         let table1 = self.table1(model)?;
+        let table4 = self.table4(model)?;
+        let max_abs = |it: &mut dyn Iterator<Item = f64>| it.fold(0.0_f64, |a, b| a.max(b.abs()));
+        let t4max = max_abs(&mut table4.iter().flat_map(|r| r.deviation_percent));
+        let t4theory = max_abs(&mut table4.iter().flat_map(|r| r.theory_deviation_percent));
         let tmax = table1
             .iter()
             .flat_map(|r| r.deviation_percent)
@@ -438,6 +581,10 @@ impl PilePressRun {
             rope_force_mean_slew_brake_n: k1.mean,
             rope_force_max_slew_brake_n: k1.max,
             rope_force_max_slew_brake_t_s: k1.t_max,
+            rope_force_excess_start_n: k0.excess,
+            rope_force_excess_slew_brake_n: k1.excess,
+            rope_force_rise_time_s: rise,
+            rope_force_ringing_time_s: ringing,
             k_dyn_start: k0.k,
             k_dyn_slew_brake: k1.k,
             delta_start_percent: d_start,
@@ -454,6 +601,13 @@ impl PilePressRun {
             sway_q3_max_t_s: q3t,
             sway_q4_max_rad: q4m,
             sway_q4_max_t_s: q4t,
+            slew_rate_mean_rad_s: omega,
+            sway_precession_quarter_s: quarter,
+            sway_windows_s: sway_windows,
+            sway_q3_window_max_rad: q3w,
+            sway_q3_window_max_t_s: q3wt,
+            sway_q4_window_max_rad: q4w,
+            sway_q4_window_max_t_s: q4wt,
             slew_angle_at_30s_deg: (self.at(sc.slew_stop, |s| s.q[5]) + p.alpha).to_degrees(),
             slew_angle_final_deg: self
                 .samples
@@ -461,6 +615,9 @@ impl PilePressRun {
                 .map_or(f64::NAN, |s| (s.q[5] + p.alpha).to_degrees()),
             table1,
             table1_max_deviation_percent: tmax,
+            table4,
+            table4_max_deviation_percent: t4max,
+            table4_theory_max_deviation_percent: t4theory,
             modes: mode_table(&model.modes()?, &super::COORDINATE_NAMES),
             samples: self.samples.len(),
         })
