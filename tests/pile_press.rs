@@ -526,3 +526,53 @@ fn model_matches_the_hand_derived_equations() {
         );
     }
 }
+
+#[test]
+fn sway_plane_turns_against_the_boom_at_the_slewing_rate() {
+    // The paper's "q3 max at 15 s, q4 max at 27 s" (issue 19 item 5): the undamped swing keeps its
+    // plane in space while the boom turns at Ω, so in the boom's frame a swing started across the
+    // boom (q4, by the slewing start) has its in-plane part ∝ |sin Ωt| and its cross part
+    // ∝ |cos Ωt|. Within 0.3 of a quarter turn Q = π/(2Ω) of an instant where one part is at its
+    // maximum, the other is at most sin(0.3·π/2) = 0.454 of its own maximum; q3 besides swings
+    // about the centrifugal offset Ω²L/g (0.006 rad), which the slewing start sets up as a step,
+    // so by up to twice that.
+    let m = model();
+    let run = m.simulate().unwrap();
+    let s = run.summary(&m).unwrap();
+    let p = m.params();
+    // Q from the slewing motor's mean speed through the gear (q̇6 = q̇5/i2), independently of the
+    // summary's mean q̇6.
+    let q = std::f64::consts::FRAC_PI_2 * p.i2 / s.slew_motor_speed_mean_rad_s;
+    assert!(
+        (s.sway_precession_quarter_s - q).abs() < 0.005 * q,
+        "{} vs {q}",
+        s.sway_precession_quarter_s
+    );
+    let absmax = |i: usize, a: f64, b: f64| {
+        run.samples
+            .iter()
+            .filter(|x| x.t >= a && x.t <= b)
+            .map(|x| x.q[i].abs())
+            .fold(0.0, f64::max)
+    };
+    let q3_early = absmax(2, 0.0, 0.3 * q);
+    let q3_quarter = absmax(2, 0.7 * q, 1.3 * q);
+    let q4_early = absmax(3, 0.0, 0.3 * q);
+    let q4_quarter = absmax(3, 0.7 * q, 1.3 * q);
+    let q4_half = absmax(3, 1.7 * q, m.scenario().slew_stop);
+    eprintln!(
+        "Q = {q:.2} s; |q3| max {q3_early:.4} (0–0.3Q), {q3_quarter:.4} (0.7–1.3Q); |q4| max \
+         {q4_early:.4} (0–0.3Q), {q4_quarter:.4} (0.7–1.3Q), {q4_half:.4} (1.7Q–stop)"
+    );
+    let part = (0.3 * std::f64::consts::FRAC_PI_2).sin();
+    let omega = std::f64::consts::FRAC_PI_2 / q;
+    let offset = omega * omega * p.l / p.g;
+    assert!(q3_early < part * q3_quarter + 2.0 * offset);
+    assert!(q4_quarter < part * q4_early);
+    // After two quarter turns the swing lies across the boom again.
+    assert!(q4_half > 1.5 * q4_quarter);
+    // The summary's window maxima are those of the windows it names.
+    let [w3, w4] = s.sway_windows_s;
+    assert_eq!(s.sway_q3_window_max_rad, absmax(2, w3[0], w3[1]));
+    assert_eq!(s.sway_q4_window_max_rad, absmax(3, w4[0], w4[1]));
+}
