@@ -576,3 +576,24 @@ fn sway_plane_turns_against_the_boom_at_the_slewing_rate() {
     assert_eq!(s.sway_q3_window_max_rad, absmax(2, w3[0], w3[1]));
     assert_eq!(s.sway_q4_window_max_rad, absmax(3, w4[0], w4[1]));
 }
+
+#[test]
+fn slew_brake_excess_saturates_in_the_brake_torque_below_the_paper() {
+    // docs/models/pile-press.md, "The slewing brake": the default 400 N·m is in the range where
+    // Δ after the brake hardly grows with the torque (doubling it adds < 10 %), and no torque
+    // brings Δ at 30 s to the paper's 258 N (the gap is the sway's phase, not the brake).
+    let delta = |mb: f64| {
+        let p = PilePressParams {
+            slew_brake_torque: mb,
+            ..PilePressParams::zyj860b()
+        };
+        let mut sc = Scenario::paper();
+        sc.t_end = 40.0;
+        let m = PilePress::new(p, sc).unwrap();
+        m.simulate().unwrap().rope_coefficients(&m).unwrap()[1].excess
+    };
+    let (d400, d800) = (delta(400.0), delta(800.0));
+    eprintln!("Δ after the slewing brake: {d400:.1} N at 400 N·m, {d800:.1} N at 800 N·m");
+    assert!(d800 >= d400 && d800 < 1.1 * d400, "{d400} {d800}");
+    assert!(d800 < 0.6 * 258.0, "{d800}");
+}
