@@ -123,17 +123,30 @@ fn mode_hz(p: &PilePressParams, coordinate: usize) -> Result<f64, Error> {
         .fold(f64::NAN, f64::max))
 }
 
-/// Δ against the slewing drive's torsional stiffness S₂ (the paper's 50 N·m/rad) at 30 s.
+/// Δ against the slewing drive's torsional stiffness S₂ (the paper's 50 N·m/rad) at 30 s, for
+/// both readings of the hook stiffness (the S₁ reading's rope mode, 2.4 Hz, meets the torsional
+/// mode at the paper's S₂).
 fn torsion() -> Result<(), Error> {
     println!(
         "### Δ against the slewing drive's torsional stiffness (braking at 30 s)\n\n\
-         | S₂ [N·m/rad] | torsional mode [Hz] | Δ [N] | k |\n|---|---|---|---|"
+         | S₂ [N·m/rad] | torsional mode [Hz] | Δ [N] | k | Δ, hook stiffness S₁ [N] |\n\
+         |---|---|---|---|---|"
     );
     for s2 in [12.5, 25.0, 50.0, 100.0, 200.0, 400.0] {
         let p = with(|p| p.s2 = s2);
         let hz = mode_hz(&p, 5)?;
         let b = brake_run(p, 30.0)?;
-        println!("| {s2} | {hz:.3} | {:.1} | {:.4} |", b.delta, b.k);
+        let soft = brake_run(
+            with(|p| {
+                p.s2 = s2;
+                p.hook_stiffness = HookStiffness::S1AtHook;
+            }),
+            30.0,
+        )?;
+        println!(
+            "| {s2} | {hz:.3} | {:.1} | {:.4} | {:.1} |",
+            b.delta, b.k, soft.delta
+        );
     }
     println!();
     Ok(())
