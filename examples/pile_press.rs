@@ -1,7 +1,7 @@
 //! The ZYJ860B pile-press crane lifting and slewing a pile at the same time (seed 000, section
-//! 2.2.3): runs the paper's scenario, prints the comparison with the paper (Tables 1–3 and the
-//! values quoted in the text), and writes every output as CSV, a JSON summary and SVG plots
-//! equivalent to the paper's Figs. 4–17 and 20–25.
+//! 2.2.3): runs the paper's scenario, prints the comparison with the paper (Tables 1–4 and the
+//! values quoted in the text, each row with its reason), and writes every output as CSV, a JSON
+//! summary and SVG plots equivalent to the paper's Figs. 4–17 and 20–25.
 //!
 //! ```text
 //! cargo run --release --example pile_press -- [--out DIR] [--params FILE.toml] [--force]
