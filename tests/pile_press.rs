@@ -3,8 +3,8 @@
 //! conservation of the conservative variant, the footstep formulas and the calibrated scenario.
 
 use lagrangian::models::pile_press::{
-    fit_footsteps_to_table1, footstep_forces, footstep_forces_dynamic, PilePress, PilePressParams,
-    Scenario, TABLE1_PAPER,
+    fit_footsteps_to_table1, footstep_forces, footstep_forces_dynamic, HookStiffness, PilePress,
+    PilePressParams, Scenario, TABLE1_PAPER,
 };
 use lagrangian::{Dynamics, Error, Lagrangian};
 use nalgebra::{vector, SVector};
@@ -41,6 +41,62 @@ fn static_equilibrium_is_exact() {
     // The same equilibrium anywhere along the rope (R·q1 = q2) and at any slewing angle.
     let q = vector![100.0, 100.0 * p.r, 0.0, 0.0, 0.7 * p.i2, 0.7];
     assert!(m.potential_gradient(0.0, &q).rows(1, 5).amax() < 1e-7);
+}
+
+#[test]
+fn hook_stiffness_readings_keep_the_statics_and_set_the_rope_mode() {
+    // Both readings of eqs. (17)–(20) (issue 19 item 7): the hook stiffness c²S₁ and damping
+    // c²K with c = a as printed and c = 1 with S₁, K the hook's. Checked against the hand
+    // linearisation of the hoist (drum θ₁ through R, pile m₄ on the rope) and its closed-form
+    // rope mode √(c²S₁(R²/θ₁ + 1/m₄)), and the same static state in both.
+    for (reading, c) in [
+        (HookStiffness::Printed, 6.0),
+        (HookStiffness::S1AtHook, 1.0),
+    ] {
+        let p = PilePressParams {
+            hook_stiffness: reading,
+            ..PilePressParams::zyj860b()
+        };
+        let m = PilePress::new(p.clone(), Scenario::paper()).unwrap();
+        let (q, qd) = m.static_equilibrium();
+        let f = m.rope_fall_force(&q);
+        assert!(
+            (f - p.m4 * p.g / p.falls).abs() < 1e-9 * f,
+            "{reading:?}: {f}"
+        );
+        assert!(m.accelerations(0.0, &q, &qd).unwrap().amax() < 1e-9);
+        let lin = m.linearization().unwrap();
+        let c2 = c * c;
+        for ((i, j), k) in [
+            ((0, 0), c2 * p.s1 * p.r * p.r),
+            ((0, 1), -c2 * p.s1 * p.r),
+            ((1, 1), c2 * p.s1),
+        ] {
+            let got = lin.stiffness[(i, j)];
+            assert!(
+                (got - k).abs() < 1e-9 * k.abs(),
+                "{reading:?} K[{i},{j}] {got} vs {k}"
+            );
+        }
+        assert!((lin.damping[(1, 1)] - c2 * p.k).abs() < 1e-9 * c2 * p.k);
+        let rope = (c2 * p.s1 * (p.r * p.r / p.theta1 + 1.0 / p.m4)).sqrt();
+        let undamped = lin.undamped_modes().unwrap();
+        assert!(
+            undamped
+                .modes
+                .iter()
+                .any(|mode| (mode.omega - rope).abs() < 1e-9 * rope),
+            "{reading:?}: rope mode {rope} rad/s"
+        );
+        // The damped rope force at a slack-rate state: (c·S₁Δl + c²K(Rq̇₁ − q̇₂))/a.
+        let qd = nalgebra::vector![1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let damped = m.rope_fall_force_damped(&q, &qd);
+        let expected = f + c2 * p.k * p.r / p.falls;
+        assert!(
+            (damped - expected).abs() < 1e-9 * expected,
+            "{damped} vs {expected}"
+        );
+    }
 }
 
 /// Eq. (14) as it should read: the paper's f₀ replaced by the rope length f = f_Q − q₂ (the paper
@@ -469,4 +525,75 @@ fn model_matches_the_hand_derived_equations() {
             "∂U/∂q",
         );
     }
+}
+
+#[test]
+fn sway_plane_turns_against_the_boom_at_the_slewing_rate() {
+    // The paper's "q3 max at 15 s, q4 max at 27 s" (issue 19 item 5): the undamped swing keeps its
+    // plane in space while the boom turns at Ω, so in the boom's frame a swing started across the
+    // boom (q4, by the slewing start) has its in-plane part ∝ |sin Ωt| and its cross part
+    // ∝ |cos Ωt|. Within 0.3 of a quarter turn Q = π/(2Ω) of an instant where one part is at its
+    // maximum, the other is at most sin(0.3·π/2) = 0.454 of its own maximum; q3 besides swings
+    // about the centrifugal offset Ω²L/g (0.006 rad), which the slewing start sets up as a step,
+    // so by up to twice that.
+    let m = model();
+    let run = m.simulate().unwrap();
+    let s = run.summary(&m).unwrap();
+    let p = m.params();
+    // Q from the slewing motor's mean speed through the gear (q̇6 = q̇5/i2), independently of the
+    // summary's mean q̇6.
+    let q = std::f64::consts::FRAC_PI_2 * p.i2 / s.slew_motor_speed_mean_rad_s;
+    assert!(
+        (s.sway_precession_quarter_s - q).abs() < 0.005 * q,
+        "{} vs {q}",
+        s.sway_precession_quarter_s
+    );
+    let absmax = |i: usize, a: f64, b: f64| {
+        run.samples
+            .iter()
+            .filter(|x| x.t >= a && x.t <= b)
+            .map(|x| x.q[i].abs())
+            .fold(0.0, f64::max)
+    };
+    let q3_early = absmax(2, 0.0, 0.3 * q);
+    let q3_quarter = absmax(2, 0.7 * q, 1.3 * q);
+    let q4_early = absmax(3, 0.0, 0.3 * q);
+    let q4_quarter = absmax(3, 0.7 * q, 1.3 * q);
+    let q4_half = absmax(3, 1.7 * q, m.scenario().slew_stop);
+    eprintln!(
+        "Q = {q:.2} s; |q3| max {q3_early:.4} (0–0.3Q), {q3_quarter:.4} (0.7–1.3Q); |q4| max \
+         {q4_early:.4} (0–0.3Q), {q4_quarter:.4} (0.7–1.3Q), {q4_half:.4} (1.7Q–stop)"
+    );
+    let part = (0.3 * std::f64::consts::FRAC_PI_2).sin();
+    let omega = std::f64::consts::FRAC_PI_2 / q;
+    let offset = omega * omega * p.l / p.g;
+    assert!(q3_early < part * q3_quarter + 2.0 * offset);
+    assert!(q4_quarter < part * q4_early);
+    // After two quarter turns the swing lies across the boom again.
+    assert!(q4_half > 1.5 * q4_quarter);
+    // The summary's window maxima are those of the windows it names.
+    let [w3, w4] = s.sway_windows_s;
+    assert_eq!(s.sway_q3_window_max_rad, absmax(2, w3[0], w3[1]));
+    assert_eq!(s.sway_q4_window_max_rad, absmax(3, w4[0], w4[1]));
+}
+
+#[test]
+fn slew_brake_excess_saturates_in_the_brake_torque_below_the_paper() {
+    // docs/models/pile-press.md, "The slewing brake": the default 400 N·m is in the range where
+    // Δ after the brake hardly grows with the torque (doubling it adds < 10 %), and no torque
+    // brings Δ at 30 s to the paper's 258 N (the gap is the sway's phase, not the brake).
+    let delta = |mb: f64| {
+        let p = PilePressParams {
+            slew_brake_torque: mb,
+            ..PilePressParams::zyj860b()
+        };
+        let mut sc = Scenario::paper();
+        sc.t_end = 40.0;
+        let m = PilePress::new(p, sc).unwrap();
+        m.simulate().unwrap().rope_coefficients(&m).unwrap()[1].excess
+    };
+    let (d400, d800) = (delta(400.0), delta(800.0));
+    eprintln!("Δ after the slewing brake: {d400:.1} N at 400 N·m, {d800:.1} N at 800 N·m");
+    assert!(d800 >= d400 && d800 < 1.1 * d400, "{d400} {d800}");
+    assert!(d800 < 0.6 * 258.0, "{d800}");
 }

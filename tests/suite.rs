@@ -75,6 +75,9 @@ mod pile_press;
 #[path = "pile_press_closed_form.rs"]
 mod pile_press_closed_form;
 #[cfg(feature = "models")]
+#[path = "pile_press_docs.rs"]
+mod pile_press_docs;
+#[cfg(feature = "models")]
 #[path = "pile_press_rigid.rs"]
 mod pile_press_rigid;
 #[path = "properties.rs"]
