@@ -8,7 +8,8 @@
 //! ```
 //!
 //! * `--out DIR`: write `DIR/boom_lift.csv` (every output every 10 ms), `DIR/summary.json` (the
-//!   figures compared with the paper) and `DIR/fig*.svg` (default `DIR` = `target/boom_lift`,
+//!   figures compared with the paper), `DIR/comparison.md` (the tables of
+//!   docs/models/boom-lift.md §7, with the paper's defaults) and `DIR/fig*.svg` (default `DIR` = `target/boom_lift`,
 //!   replaced on every run; a folder given here is checked before the run and its results are
 //!   not overwritten without `--force`);
 //! * `--params FILE.toml`: read the parameters from a TOML file whose keys override the JLG 660SJ
@@ -19,7 +20,9 @@
 //! * `--solver`: `dopri5` (Dormand–Prince, rtol = atol = 1e-9), `rodas4` (the L-stable
 //!   Rosenbrock method with the exact Jacobian, same tolerances) or `auto` (the default): Dopri5,
 //!   and Rodas4 instead when Dopri5's stiffness test fires (said on stdout);
-//! * `--variant`: `paper` (the default: the oil column as a spring, `BoomLift`) or `stiff` (the
+//! * `--variant`: `paper` (the default: the model `scenario.cylinder` of the parameters names,
+//!   the ideal cylinder `PrescribedBoomLift` by default, the oil column as a spring `BoomLift`
+//!   with `cylinder = "compliant"`) or `stiff` (the
 //!   chamber pressure as a state at the oil's bulk modulus, 1.4 GPa, with an ideal relief valve
 //!   cracking at 80 bar, `HydraulicBoomLift::jlg_660sj_stiff`; with `--params`, the file's
 //!   machine with that modulus and valve). On `stiff`, `auto` switches to Rodas4: the open
@@ -70,7 +73,9 @@ mod app {
         HydraulicBoomLift, ReliefValve, OIL_BULK_MODULUS,
     };
     use lagrangian::models::boom_lift::scenario::{self, Method, RunOptions, ScenarioRun};
-    use lagrangian::models::boom_lift::{BoomLift, BoomLiftParams, BoomLiftSample};
+    use lagrangian::models::boom_lift::{
+        BoomLift, BoomLiftParams, BoomLiftSample, CylinderModel, PrescribedBoomLift,
+    };
     use lagrangian::models::SimulationFailure;
     use lagrangian::Error;
     use std::fmt::Write as _;
@@ -127,7 +132,9 @@ mod app {
     /// Which model of the luffing cylinder runs (`--variant`).
     #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
     enum Variant {
-        /// The oil column as a spring between s(θ) and the commanded stroke (BoomLift)
+        /// The cylinder of the parameters' `scenario.cylinder`: the ideal cylinder with a
+        /// prescribed stroke (PrescribedBoomLift, the default) or the oil column as a spring
+        /// between s(θ) and the commanded stroke (BoomLift, "compliant")
         Paper,
         /// The chamber pressure as a state, 1.4 GPa oil, ideal relief valve at 80 bar
         /// (HydraulicBoomLift)
@@ -136,6 +143,7 @@ mod app {
 
     /// The model a run integrates.
     enum Model {
+        Prescribed(Box<PrescribedBoomLift>),
         Column(Box<BoomLift>),
         Hydraulic(Box<HydraulicBoomLift>),
     }
@@ -144,6 +152,7 @@ mod app {
         /// The oil-column model: the machine's static state, modes and summary.
         fn lift(&self) -> &BoomLift {
             match self {
+                Model::Prescribed(l) => l.column_model(),
                 Model::Column(l) => l,
                 Model::Hydraulic(h) => h.column_model(),
             }
@@ -161,6 +170,7 @@ mod app {
                 ..RunOptions::default()
             };
             match model {
+                Model::Prescribed(lift) => scenario::run_prescribed(lift, &opts),
                 Model::Column(lift) => scenario::run(lift, &opts),
                 Model::Hydraulic(h) => scenario::run_hydraulic(h, &opts),
             }
@@ -194,7 +204,7 @@ mod app {
 
     /// The files a run writes into `--out` (`fig*.svg` covers the figures).
     fn is_result(name: &str) -> bool {
-        matches!(name, "summary.json" | "boom_lift.csv")
+        matches!(name, "summary.json" | "boom_lift.csv" | "comparison.md")
             || (name.starts_with("fig") && name.ends_with(".svg"))
     }
 
@@ -247,7 +257,12 @@ mod app {
             return Ok(());
         }
         let model = match variant {
-            Variant::Paper => Model::Column(Box::new(BoomLift::new(params)?)),
+            Variant::Paper => match params.scenario.cylinder {
+                CylinderModel::Prescribed => {
+                    Model::Prescribed(Box::new(PrescribedBoomLift::new(params)?))
+                }
+                CylinderModel::Compliant => Model::Column(Box::new(BoomLift::new(params)?)),
+            },
             Variant::Stiff => {
                 let mut p = params;
                 p.cylinder.bulk_modulus = OIL_BULK_MODULUS;
@@ -323,23 +338,33 @@ mod app {
         }
         say!();
         say!(
-            "{:<36} {:>14} {:>14}  {:<6} note",
-            "quantity",
-            "paper",
-            "ours",
-            "unit"
+            "cylinder: {}; SD1 {:?} on {:?}; start {:?}",
+            match &model {
+                Model::Prescribed(_) => "ideal, prescribed stroke (eq. (9) exactly)",
+                Model::Column(_) => "compliant oil column",
+                Model::Hydraulic(_) => "chamber pressure as a state",
+            },
+            lift.params().telescope.sd1_axis,
+            lift.params().telescope.sd1_mass,
+            lift.params().scenario.start
         );
-        for r in scenario::comparison(s) {
-            let paper = r.paper.map_or("—".to_string(), |v| format!("{v:.4}"));
-            say!(
-                "{:<36} {:>14} {:>14.4}  {:<6} {}",
-                r.quantity,
-                paper,
-                r.ours,
-                r.unit,
-                r.note
-            );
-        }
+        say!(
+            "two supports (not comparable with the paper's rows, docs §7 (a)): front F_y {:.0} N \
+             static, {:.0} N max; rear {:.0} N static, {:.0} N max",
+            s.front_fy_static,
+            s.front_fy_max,
+            s.rear_fy_static,
+            s.rear_fy_max
+        );
+        say!();
+        say!("Comparison with the paper (docs/models/boom-lift.md §7):");
+        say!();
+        let comparison_md = match &model {
+            // The variants table runs the paper's variants from these parameters.
+            Model::Hydraulic(_) => scenario::comparison_markdown(&scenario::comparison(s)),
+            _ => scenario::comparison_document(lift.params(), s, &RunOptions::default())?,
+        };
+        say!("{comparison_md}");
         say!();
         say!(
             "checks: max |ΣF_y − W − Σm·a_y|/W = {:.1e}, max Newton–Euler residual = {:.1e}",
@@ -348,6 +373,8 @@ mod app {
         );
 
         std::fs::create_dir_all(&out).map_err(|e| io_err(&out, e))?;
+        let md = out.join("comparison.md");
+        std::fs::write(&md, &comparison_md).map_err(|e| io_err(&md, e))?;
         write_csv(&out.join("boom_lift.csv"), &run.samples)?;
         let json = serde_json::json!({
             "model": "lagrangian::models::boom_lift (JLG 660SJ, seed 001)",
@@ -361,8 +388,7 @@ mod app {
             },
             "calibrated": {
                 "cylinder.base_pin[1]_m": lift.params().cylinder.base_pin[1],
-                "cylinder.damping_N_s_per_m": lift.params().cylinder.damping,
-                "targets": "platform_vy_plateau_m_s = 0.25, oscillation_decay_time_s ≈ 3",
+                "targets": "platform_vy_plateau_m_s = 0.25 (ideal cylinder, SD1 lifting on the tip)",
             },
             "modes": {
                 "frequency_hz": modes.frequency_hz,
@@ -375,6 +401,7 @@ mod app {
                 "stiffness_detected_at_s": run.stats.stiffness_detected_at,
             },
             "variant": match &model {
+                Model::Prescribed(_) => serde_json::json!("paper: the ideal cylinder, prescribed stroke"),
                 Model::Column(_) => serde_json::json!("paper: the oil column as a spring"),
                 Model::Hydraulic(h) => serde_json::json!({
                     "model": "stiff: the chamber pressure as a state, ideal relief valve",

@@ -2,7 +2,7 @@
 //! derivation against the generic one, power balance, Newton–Euler consistency, energy
 //! conservation and the paper's lifting scenario.
 
-use lagrangian::models::boom_lift::{body, BoomLift, BoomLiftParams, BODIES};
+use lagrangian::models::boom_lift::{body, BoomLift, BoomLiftParams, Sd1Axis, Sd1Mass, BODIES};
 use lagrangian::{derive_equations_of_motion, Dynamics, Error, Lagrangian};
 use nalgebra::{vector, SVector};
 use num_dual::Dual64;
@@ -34,6 +34,8 @@ fn defaults_carry_the_papers_data() {
     assert_eq!(p.cylinder.area, 0.02);
     assert_eq!(p.telescope.stiffness, 60e3);
     assert_eq!(p.telescope.damping, 2e3);
+    // No oil-column damping: the value calibrated to the start of a flow step had no source.
+    assert_eq!(p.cylinder.damping, 0.0);
     assert_eq!(
         p.scenario.flow,
         vec![[0.0, 9e-4], [12.0, 9e-4], [14.0, 0.0]]
@@ -90,15 +92,31 @@ fn gravity_gradient_fd(l: &BoomLift, q: &SVector<f64, 3>) -> SVector<f64, 3> {
 
 #[test]
 fn static_equilibrium_is_exact() {
-    for theta0 in [0.0, 0.3, -0.05] {
+    let readings = [
+        (Sd1Axis::Lifting, Sd1Mass::Tip),
+        (Sd1Axis::Axial, Sd1Mass::TelescopeAndTip),
+        (Sd1Axis::Lifting, Sd1Mass::TelescopeAndTip),
+    ];
+    for (theta0, (axis, on)) in [0.0, 0.3, -0.05]
+        .into_iter()
+        .flat_map(|t| readings.map(|r| (t, r)))
+    {
         let mut p = BoomLiftParams::jlg_660sj();
         p.scenario.boom_angle_start = theta0;
+        p.telescope.sd1_axis = axis;
+        p.telescope.sd1_mass = on;
         let l = BoomLift::new(p.clone()).unwrap();
         let st = *l.static_state();
         assert_eq!(st.q[0], theta0);
         let grad = l.potential_gradient(0.0, &st.q);
-        // Scale: the boom's gravity moment, about 2·10⁵ N·m.
-        assert!(grad.norm() < 1e-8, "θ0 = {theta0}: ∂U/∂q = {grad}");
+        // Scale: the boom's gravity moment, about 2·10⁵ N·m. The floor is the rounding of the
+        // oil term k_h·(s − s_cmd)·s' with s ≈ 1.85 m: ε·k_h·s ≈ 1.4·10⁻⁸ N, a few ulps of it.
+        let (s_geo, _) = l.cylinder_length(theta0);
+        let floor = 4.0 * f64::EPSILON * l.oil_column_stiffness() * s_geo;
+        assert!(
+            grad.norm() < floor,
+            "θ0 = {theta0}: ∂U/∂q = {grad}, floor {floor:e}"
+        );
         // Against the forces written out independently: oil force × ds/dθ, SD1 force, levelling.
         let gg = gravity_gradient_fd(&l, &st.q);
         let (s, ds) = l.cylinder_length(theta0);
@@ -110,9 +128,18 @@ fn static_equilibrium_is_exact() {
             gg[0],
             f_oil * ds
         );
-        // Telescope: k u = −(m_tel + m_jib + m_K + m_Q) g sin θ (closed form).
-        let carried = p.telescope.mass + p.jib_head.mass + p.cabin.mass + p.load.mass;
-        let u_closed = -carried * p.gravity * theta0.sin() / p.telescope.stiffness;
+        // SD1: k u = −m g sin θ along the boom, −m g cos θ normal to it (closed form), with m
+        // the mass it carries.
+        let tip = p.jib_head.mass + p.cabin.mass + p.load.mass;
+        let carried = match on {
+            Sd1Mass::Tip => tip,
+            Sd1Mass::TelescopeAndTip => tip + p.telescope.mass,
+        };
+        let along = match axis {
+            Sd1Axis::Axial => theta0.sin(),
+            Sd1Axis::Lifting => theta0.cos(),
+        };
+        let u_closed = -carried * p.gravity * along / p.telescope.stiffness;
         assert!(
             (st.q[1] - u_closed).abs() < 1e-12,
             "{} vs {u_closed}",
@@ -339,7 +366,7 @@ fn momentum_y(l: &BoomLift, q: &SVector<f64, 3>, qd: &SVector<f64, 3>) -> f64 {
 #[test]
 fn lifting_scenario_reproduces_the_papers_shape() {
     use lagrangian::models::boom_lift::scenario::{run, RunOptions};
-    let l = lift();
+    let l = lift(); // the compliant column (BoomLift), from a flow step
     let r = run(&l, &RunOptions::default()).unwrap();
     let s = r.summary;
     assert_eq!(r.samples.len(), 1501);
@@ -349,9 +376,8 @@ fn lifting_scenario_reproduces_the_papers_shape() {
         "{}",
         s.platform_vy_plateau
     );
-    // Oscillations largest at the start, decayed within about 3 s; small ones after the stop.
-    // The decay time is a calibration target (c_h was set for it): a regression check.
-    assert!((s.oscillation_decay_time - 3.0).abs() < 0.1);
+    // The compliant column (this test's model) started by the flow's step: oscillations
+    // largest at the start, small ones after the stop.
     assert!(s.start_oscillation > 10.0 * s.stop_oscillation);
     assert!(
         s.stop_oscillation > 1e-4,
@@ -513,9 +539,12 @@ fn example_runs_and_writes_its_outputs() {
 
 #[test]
 fn telescope_mode_matches_its_closed_form() {
-    // At θ = 0 the SD1 mode barely couples to luffing: f ≈ √(k/m)/2π and ζ ≈ d/(2√(k m)) with m
-    // the mass carried on T2 (telescope, jib head, cabin, load).
-    let l = lift();
+    // SD1 read as axial: at θ = 0 its mode barely couples to luffing, f ≈ √(k/m)/2π and
+    // ζ ≈ d/(2√(k m)) with m the mass carried on T2 (telescope, jib head, cabin, load).
+    let mut p = BoomLiftParams::jlg_660sj();
+    p.telescope.sd1_axis = Sd1Axis::Axial;
+    p.telescope.sd1_mass = Sd1Mass::TelescopeAndTip;
+    let l = BoomLift::new(p).unwrap();
     let p = l.params();
     let m = p.telescope.mass + p.jib_head.mass + p.cabin.mass + p.load.mass;
     let (k, d) = (p.telescope.stiffness, p.telescope.damping);

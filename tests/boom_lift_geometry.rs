@@ -11,13 +11,17 @@
 #[path = "support/boom_hand.rs"]
 mod boom_hand;
 use boom_hand::{cross, dot, frame, Hand, BARREL, BOOM, CABIN, CHASSIS, JIB, LOAD, ROD, TELESCOPE};
-use lagrangian::models::boom_lift::{BoomLift, BoomLiftParams, BODIES};
+use lagrangian::models::boom_lift::{BoomLift, BoomLiftParams, Sd1Axis, Sd1Mass, BODIES};
 use lagrangian::nalgebra::SVector;
 use lagrangian::Dynamics;
 
 fn model_and_hand(angle: f64) -> (BoomLift, Hand) {
     let mut p = BoomLiftParams::jlg_660sj();
     p.scenario.boom_angle_start = angle;
+    // The hand model writes SD1 along the telescope (the axial reading); the lifting reading's
+    // geometry is checked in tests/boom_lift.rs (static sag) and tests/boom_lift_prescribed.rs.
+    p.telescope.sd1_axis = Sd1Axis::Axial;
+    p.telescope.sd1_mass = Sd1Mass::TelescopeAndTip;
     let m = BoomLift::new(p.clone()).expect("valid parameters");
     let s0 = m.static_state().commanded_length;
     (m, Hand { p, s0 })
@@ -79,8 +83,8 @@ fn cylinder_length_follows_the_law_of_cosines() {
         // Also the hand model's s (from the pin coordinates), which the other tests use.
         assert!((h.cylinder([theta, 0.0, 0.0], [0.0; 3]).0 - s).abs() < 1e-14 * s);
     }
-    // The default pins: at θ = 0 the cylinder is 1.818 m long (docs/models/boom-lift.md §2.3).
-    assert!((m.cylinder_length(0.0_f64).0 - 1.818).abs() < 5e-4);
+    // The default pins: at θ = 0 the cylinder is 1.8465 m long (docs/models/boom-lift.md §2.3).
+    assert!((m.cylinder_length(0.0_f64).0 - 1.8465).abs() < 5e-4);
 }
 
 #[test]

@@ -11,9 +11,13 @@ use lagrangian::models::boom_lift::{BoomLift, BoomLiftParams};
 use lagrangian::Error;
 use nalgebra::SVector;
 
+/// The stiff variant's machine (`HydraulicBoomLift::jlg_660sj_stiff`: SD1 axial).
 fn oil_params() -> BoomLiftParams {
     let mut p = BoomLiftParams::jlg_660sj();
     p.cylinder.bulk_modulus = OIL_BULK_MODULUS;
+    p.telescope.sd1_axis = lagrangian::models::boom_lift::Sd1Axis::Axial;
+    p.telescope.sd1_mass = lagrangian::models::boom_lift::Sd1Mass::TelescopeAndTip;
+    p.cylinder.base_pin[1] = 1.10;
     p
 }
 

@@ -57,6 +57,10 @@ pub const PRESSURE: usize = 2 * DOF;
 /// effective value of oil and hoses.
 pub const OIL_BULK_MODULUS: f64 = 1.4e9;
 
+/// The base-pin height of the machine the stiff benchmark was measured on (calibrated for the
+/// axial reading of SD1 before issue 19) \[m\].
+const STIFF_BENCHMARK_BASE_PIN_Y: f64 = 1.10;
+
 /// An ideal relief valve on the piston chamber of the luffing cylinder: closed below its cracking
 /// pressure, above it passing `q_rated` for every `Δp_override` of excess pressure (a straight
 /// pressure–flow characteristic, the usual idealisation; "ideal" is the limit of a small
@@ -224,13 +228,21 @@ impl HydraulicBoomLift {
     }
 
     /// The stiff variant: [`BoomLiftParams::jlg_660sj`] with the oil at
-    /// [`OIL_BULK_MODULUS`] and the default [`ReliefValve`].
+    /// [`OIL_BULK_MODULUS`], the default [`ReliefValve`], and SD1 read as axial on the
+    /// telescope and tip ([`Sd1Axis::Axial`](super::Sd1Axis)) and the cylinder's base pin at
+    /// the 1.10 m calibrated for that reading: the machine this benchmark was built and measured
+    /// on (docs/integrators.md). With the default lifting reading the basket
+    /// on SD1 softens the start: the flow step then peaks at 84.5 bar instead of 96 bar, the
+    /// valve is open for a shorter time and the problem is less stiff.
     ///
     /// # Errors
     /// As [`new`](Self::new) (not for these values).
     pub fn jlg_660sj_stiff() -> Result<Self, Error> {
         let mut p = BoomLiftParams::jlg_660sj();
         p.cylinder.bulk_modulus = OIL_BULK_MODULUS;
+        p.telescope.sd1_axis = super::Sd1Axis::Axial;
+        p.telescope.sd1_mass = super::Sd1Mass::TelescopeAndTip;
+        p.cylinder.base_pin[1] = STIFF_BENCHMARK_BASE_PIN_Y;
         Self::new(p, ReliefValve::default())
     }
 

@@ -7,15 +7,19 @@
 //! the energies of its components (Fig. 2), see [`docs/models/boom-lift.md`]:
 //!
 //! * generalised coordinates `q = (θ, u, φ)`: the boom's luffing angle θ about the pivot R1, the
-//!   axial displacement u of the telescoping section on T2 against the spring–damper SD1, and the
-//!   platform's absolute tilt φ about the tip pin R2, held by the levelling system;
+//!   displacement u of the spring–damper SD1 (by default normal to the boom under the basket
+//!   end, a lumped boom-bending spring; [`Sd1Axis`], [`Sd1Mass`]), and the platform's absolute
+//!   tilt φ about the tip pin R2, held by the levelling system;
 //! * the chassis (on its front and rear wheels), the turntable and the counterweight are fixed
 //!   to the ground (the paper's fixed frames Fw, Rw), so that the wheel reactions are those of a
 //!   rigid body on two supports;
 //! * the cylinder HC1 acts between its commanded length `s_cmd(t) = s₀ + ∫ q_HM1 dt / A_c` and the
 //!   pin distance `s(θ)` that the boom geometry implies, through the oil-column stiffness
 //!   `k_h = β·A_c²/V` and a damping `c_h`: the rheonomic potential `½ k_h (s − s_cmd(t))²` and
-//!   the Rayleigh function `½ c_h (ṡ − ṡ_cmd(t))²`.
+//!   the Rayleigh function `½ c_h (ṡ − ṡ_cmd(t))²`: this is [`BoomLift`], the compliant option.
+//!   The paper's eq. (9) is an incompressible cylinder, [`PrescribedBoomLift`] (the default of
+//!   the scenario, [`scenario::run_configured`]): the stroke is prescribed, θ(t) with it, and
+//!   `q = (u, φ)`.
 //!
 //! The kinetic energy is that of ten rigid bodies whose centres of mass and orientations are
 //! written once, generic over the scalar, in [`BoomLift::bodies`]; the same functions give the
@@ -42,13 +46,15 @@
 
 pub mod hydraulic;
 mod params;
+pub mod prescribed;
 pub mod scenario;
 mod shaped;
 
 pub use params::{
-    BoomBase, BoomLiftParams, Cylinder, FixedMass, Levelling, Scenario, Supports, Telescope,
-    TipPart,
+    BoomBase, BoomLiftParams, Cylinder, CylinderModel, FixedMass, Levelling, PrescribedStart,
+    Scenario, Sd1Axis, Sd1Mass, Supports, Telescope, TipPart,
 };
+pub use prescribed::PrescribedBoomLift;
 pub use shaped::{residual_oscillation, STEP_RAMP};
 
 use crate::functions::atan2;
@@ -188,6 +194,14 @@ pub struct BoomLiftSample {
     pub pivot_pin: [f64; 2],
     /// The cylinder rod on the boom at B `[F_x, F_y]` \[N\] (Fig. 18).
     pub cylinder_pin: [f64; 2],
+    /// [`boom_root`](Self::boom_root) resolved in the boom frame: `fx` along the boom axis
+    /// (towards the tip), `fy` normal to it, `tz` unchanged (the paper's boom figures 12–13 are
+    /// in the joint's frame, as MapleSim reports them).
+    pub boom_root_local: Wrench,
+    /// [`pivot_pin`](Self::pivot_pin) in the boom frame `[axial, normal]` \[N\].
+    pub pivot_pin_local: [f64; 2],
+    /// [`cylinder_pin`](Self::cylinder_pin) in the boom frame `[axial, normal]` \[N\].
+    pub cylinder_pin_local: [f64; 2],
     /// Σ mᵢ aᵢ over all bodies `[x, y]` \[N\].
     pub inertial_force: [f64; 2],
     /// Newton–Euler residuals of the three coordinates, each divided by its scale: moment about
@@ -208,7 +222,7 @@ pub struct Modes {
 }
 
 /// The coordinates' names, for tables and plots.
-pub const COORDINATE_NAMES: [&str; DOF] = ["θ boom luffing", "u telescope", "φ platform tilt"];
+pub const COORDINATE_NAMES: [&str; DOF] = ["θ boom luffing", "u SD1", "φ platform tilt"];
 
 /// The static equilibrium at the start of the scenario.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -382,12 +396,25 @@ impl BoomLift {
             y: b[1] - ec[1] * p.cylinder.rod_cg,
             angle: psi,
         };
+        let on_boom_d = |along: D, normal: D| {
+            [
+                e[0] * along + n[0] * normal + pv[0],
+                e[1] * along + n[1] * normal + pv[1],
+            ]
+        };
         let boom_cg = on_boom(D::from(p.boom.cg_along), 0.0);
-        let tip_dist = u + p.telescope.tip_at_rest;
-        let tele_cg = on_boom(tip_dist - p.telescope.cg_behind_tip, 0.0);
-        let tip = on_boom(tip_dist, 0.0);
+        let (along, normal) = self.sd1_offset(u);
+        let tip_dist = along + p.telescope.tip_at_rest;
+        let tele_cg = match p.telescope.sd1_mass {
+            Sd1Mass::TelescopeAndTip => on_boom_d(tip_dist - p.telescope.cg_behind_tip, normal),
+            Sd1Mass::Tip => on_boom(
+                D::from(p.telescope.tip_at_rest - p.telescope.cg_behind_tip),
+                0.0,
+            ),
+        };
+        let tip = on_boom_d(tip_dist, normal);
         let jo = p.jib_head.offset;
-        let jib = on_boom(tip_dist + jo[0], jo[1]);
+        let jib = on_boom_d(tip_dist + jo[0], normal + jo[1]);
         // Platform frame: rotated by the absolute tilt φ.
         let (sp, cp) = phi.sin_cos();
         let in_platform = |o: [f64; 2]| {
@@ -419,12 +446,39 @@ impl BoomLift {
 
     /// The tip pin R2 `[x, y]`.
     pub fn tip_pin<D: DualScalar>(&self, q: &SVector<D, DOF>) -> [D; 2] {
-        let (e, _) = self.boom_frame(q[0]);
-        let l = q[1] + self.p.telescope.tip_at_rest;
+        let (e, n) = self.boom_frame(q[0]);
+        let (along, normal) = self.sd1_offset(q[1]);
+        let l = along + self.p.telescope.tip_at_rest;
         [
-            e[0] * l + self.p.boom.pivot[0],
-            e[1] * l + self.p.boom.pivot[1],
+            e[0] * l + n[0] * normal + self.p.boom.pivot[0],
+            e[1] * l + n[1] * normal + self.p.boom.pivot[1],
         ]
+    }
+
+    /// SD1's displacement `u` as `(along, normal to)` the boom axis, by [`Sd1Axis`].
+    fn sd1_offset<D: DualScalar>(&self, u: D) -> (D, D) {
+        match self.p.telescope.sd1_axis {
+            Sd1Axis::Axial => (u, D::zero()),
+            Sd1Axis::Lifting => (D::zero(), u),
+        }
+    }
+
+    /// The unit vector in which SD1 acts, in the plane, at luffing angle θ.
+    pub fn sd1_direction(&self, theta: f64) -> [f64; 2] {
+        let (e, n) = self.boom_frame(theta);
+        match self.p.telescope.sd1_axis {
+            Sd1Axis::Axial => e,
+            Sd1Axis::Lifting => n,
+        }
+    }
+
+    /// The bodies that move with SD1's displacement `u` (indices in [`body`]).
+    pub fn sd1_bodies(&self) -> &'static [usize] {
+        use body::*;
+        match self.p.telescope.sd1_mass {
+            Sd1Mass::TelescopeAndTip => &[TELESCOPE, JIB, CABIN, LOAD],
+            Sd1Mass::Tip => &[JIB, CABIN, LOAD],
+        }
     }
 
     /// Potential energy with the commanded cylinder length given: gravity, SD1, levelling,
@@ -668,10 +722,11 @@ impl BoomLift {
         let scale_m = boom_root.tz.abs().max(1.0);
         let r_b = [b_pin[0] - r1[0], b_pin[1] - r1[1]];
         let res_theta = (boom_root.tz - cross(r_b, cylinder_pin) - lev) / scale_m;
-        let (e, _) = self.boom_frame(q[0]);
-        let tele = wrench(&[TELESCOPE, JIB, CABIN, LOAD], r1);
+        // SD1's bodies are held along SD1's direction by SD1 alone.
+        let dir = self.sd1_direction(q[0]);
+        let tele = wrench(self.sd1_bodies(), r1);
         let spring = -p.telescope.stiffness * q[1] - p.telescope.damping * qd[1];
-        let axial_need = tele.fx * e[0] + tele.fy * e[1];
+        let axial_need = tele.fx * dir[0] + tele.fy * dir[1];
         let res_u = (axial_need - spring) / axial_need.abs().max(spring.abs()).max(1.0);
         let tip = self.tip_pin(q);
         let plat = wrench(&[CABIN, LOAD], tip);
@@ -685,7 +740,21 @@ impl BoomLift {
         let inertial = wrench(&all, [0.0, 0.0]);
         // Rigid oil column and SD1: the boom turns at ṡ_cmd/(ds/dθ) and the platform rises at
         // (∂y_R2/∂θ)·θ̇ = (l + u)·cos θ·θ̇.
-        let rigid_vy = (q[1] + p.telescope.tip_at_rest) * q[0].cos() * v_cmd / ds_dth;
+        let (along, normal) = self.sd1_offset(q[1]);
+        let l_tip = along + p.telescope.tip_at_rest;
+        let rigid_vy = (l_tip * q[0].cos() - normal * q[0].sin()) * v_cmd / ds_dth;
+        // Joint forces in the boom's own frame (axial along e, normal along n), as MapleSim
+        // resolves a joint's reaction in the joint frame.
+        let (be, bn) = self.boom_frame(q[0]);
+        let local = |f: [f64; 2]| [f[0] * be[0] + f[1] * be[1], f[0] * bn[0] + f[1] * bn[1]];
+        let root_local = local([boom_root.fx, boom_root.fy]);
+        let boom_root_local = Wrench {
+            fx: root_local[0],
+            fy: root_local[1],
+            tz: boom_root.tz,
+        };
+        let pivot_pin_local = local(pivot_pin);
+        let cylinder_pin_local = local(cylinder_pin);
         let total_weight = self.weights.iter().step_by(3).sum::<f64>() * g;
         BoomLiftSample {
             t,
@@ -712,6 +781,9 @@ impl BoomLift {
             boom_root,
             pivot_pin,
             cylinder_pin,
+            boom_root_local,
+            pivot_pin_local,
+            cylinder_pin_local,
             inertial_force: [inertial.fx, inertial.fy - total_weight],
             newton_euler_residual: [res_theta, res_u, res_phi],
         }

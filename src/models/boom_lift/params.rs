@@ -73,6 +73,62 @@ pub struct Telescope {
     pub stiffness: f64,
     /// SD1 damping d [N·s/m] (paper: 2 kN·s/m, printed "2 kNm/s").
     pub damping: f64,
+    /// The direction in which SD1 acts: the paper says only that it "represents oscillations of
+    /// boom while lifting" (see [`Sd1Axis`]).
+    pub sd1_axis: Sd1Axis,
+    /// Which bodies SD1 carries (see [`Sd1Mass`]).
+    pub sd1_mass: Sd1Mass,
+}
+
+/// The direction of the paper's spring–damper SD1, which the paper does not state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "io", serde(rename_all = "snake_case"))]
+pub enum Sd1Axis {
+    /// Along the boom axis, in the telescope's joint T2: `u` is the axial displacement of the
+    /// carried bodies (at θ ≈ 0 perpendicular to the lifting motion).
+    Axial,
+    /// Perpendicular to the boom axis, in the lifting direction at the basket end: `u` is the
+    /// deflection of the carried bodies normal to the boom, a lumped boom-bending spring.
+    Lifting,
+}
+
+/// The bodies that ride on SD1 (move with its displacement `u`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "io", serde(rename_all = "snake_case"))]
+pub enum Sd1Mass {
+    /// The basket end: jib head, cabin and load (954 kg with the defaults).
+    Tip,
+    /// The telescoping section together with the basket end (1954 kg with the defaults).
+    TelescopeAndTip,
+}
+
+/// How the luffing cylinder HC1 imposes eq. (9), `ṡ = q_HM1/A_c`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "io", serde(rename_all = "snake_case"))]
+pub enum CylinderModel {
+    /// Incompressible oil, as eq. (9) states: the stroke is a known function of time and the
+    /// luffing angle is prescribed (rheonomic), `PrescribedBoomLift`.
+    Prescribed,
+    /// The oil column as a spring `k_h = β·A_c²/V` between the stroke and the commanded stroke,
+    /// `BoomLift`.
+    Compliant,
+}
+
+/// How the prescribed-stroke model starts (the boom is at the commanded speed in both).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "io", serde(rename_all = "snake_case"))]
+pub enum PrescribedStart {
+    /// The bodies on SD1 and the platform at rest at t = 0, the boom already at the commanded
+    /// speed: the flow step of Fig. 4 on an incompressible cylinder (the boom's speed jumps, the
+    /// sprung masses' cannot).
+    SprungMassAtRest,
+    /// Every body moving with the boom at t = 0 (SD1's rate zero), as if the lift had been
+    /// running before t = 0.
+    MovingWithBoom,
 }
 
 /// A rigid part attached at the boom tip: its mass, its centre of mass relative to the tip pin
@@ -143,6 +199,10 @@ pub struct Scenario {
     pub boom_angle_start: f64,
     /// End of the simulation \[s\] (paper: 15 s).
     pub t_end: f64,
+    /// Which cylinder model the scenario runs (`scenario::run_configured`).
+    pub cylinder: CylinderModel,
+    /// The initial velocities of the prescribed-stroke model.
+    pub start: PrescribedStart,
 }
 
 /// All parameters of the boom-lift model. [`BoomLiftParams::jlg_660sj`] is the named default.
@@ -230,6 +290,8 @@ impl BoomLiftParams {
                 cg_behind_tip: 4.3,
                 stiffness: 60e3,
                 damping: 2e3,
+                sd1_axis: DEFAULT_SD1_AXIS,
+                sd1_mass: DEFAULT_SD1_MASS,
             },
             jib_head: TipPart {
                 mass: 250.0,
@@ -252,7 +314,7 @@ impl BoomLiftParams {
                 area: 0.02,
                 bulk_modulus: 1.0e9,
                 oil_volume: 0.012,
-                damping: CALIBRATED_CYLINDER_DAMPING,
+                damping: 0.0,
                 barrel_mass: 230.0,
                 barrel_cg: 0.6,
                 barrel_inertia: 38.0,
@@ -268,6 +330,8 @@ impl BoomLiftParams {
                 flow: vec![[0.0, 9e-4], [12.0, 9e-4], [14.0, 0.0]],
                 boom_angle_start: 0.0,
                 t_end: 15.0,
+                cylinder: CylinderModel::Prescribed,
+                start: PrescribedStart::SprungMassAtRest,
             },
         }
     }
@@ -531,15 +595,17 @@ impl BoomLiftParams {
     }
 }
 
-/// Height of the cylinder's base pin A \[m\], calibrated (by bisection over full simulations) so
-/// that the platform's mean vertical speed over 4 s < t < 12 s is the paper's 0.25 m/s
-/// (measured: 0.2498 m/s; `summary.json` of the example, `platform_vy_plateau_m_s`).
-pub(crate) const CALIBRATED_BASE_PIN_Y: f64 = 1.10;
+/// Height of the cylinder's base pin A \[m\], calibrated (by bisection over full simulations of
+/// the default model: ideal cylinder, SD1 lifting on the basket end) so that the platform's mean
+/// vertical speed over 4 s < t < 12 s is the paper's 0.25 m/s (measured: 0.2500 m/s;
+/// `summary.json` of the example, `platform_vy_plateau_m_s`).
+pub(crate) const CALIBRATED_BASE_PIN_Y: f64 = 1.0465;
 
-/// Oil-column damping c_h [N·s/m], calibrated so that the start-up oscillation of the platform
-/// speed stays below 5 % of the plateau after about 3 s (paper, Figs. 5 and 20; measured: the
-/// example's `oscillation_decay_time_s`).
-pub(crate) const CALIBRATED_CYLINDER_DAMPING: f64 = 1.0e5;
+/// The default reading of SD1 (chosen by comparing both readings with the paper's Figs. 5–7
+/// and 20–21, docs/models/boom-lift.md §7).
+pub(crate) const DEFAULT_SD1_AXIS: Sd1Axis = Sd1Axis::Lifting;
+/// The default mass on SD1 (same comparison).
+pub(crate) const DEFAULT_SD1_MASS: Sd1Mass = Sd1Mass::Tip;
 
 fn point(name: &str, p: [f64; 2]) -> Result<(), Error> {
     require_finite(&format!("{name}[0]"), p[0], "m")?;
@@ -572,6 +638,8 @@ const KEY_DOCS: &[(&str, &str)] = &[
     ("telescope.cg_behind_tip", "Distance of the centre of mass behind the tip pin R2 [m]."),
     ("telescope.stiffness", "SD1 stiffness k [N/m] (paper: 60 kN/m)."),
     ("telescope.damping", "SD1 damping d [N·s/m] (paper: 2 kN·s/m, printed \"2 kNm/s\")."),
+    ("telescope.sd1_axis", "Direction of SD1: \"lifting\" (normal to the boom at the basket end, a boom-bending spring) or \"axial\" (along the telescope)."),
+    ("telescope.sd1_mass", "Bodies on SD1: \"tip\" (jib head, cabin, load) or \"telescope_and_tip\"."),
     ("jib_head.mass", "Mass [kg]."),
     ("jib_head.offset", "Centre of mass relative to R2 `[along, normal]` in the body frame [m]."),
     ("jib_head.inertia", "Moment of inertia about the centre of mass [kg·m²]."),
@@ -598,6 +666,8 @@ const KEY_DOCS: &[(&str, &str)] = &[
     ("scenario.flow", "Flow of HM1 into HC1, `[t, q]` breakpoints of a piecewise-linear profile [s, m³/s] (constant before the first and after the last; paper Fig. 4)."),
     ("scenario.boom_angle_start", "Luffing angle θ of the static equilibrium at t = 0 [rad] (boom near its low position)."),
     ("scenario.t_end", "End of the simulation [s] (paper: 15 s)."),
+    ("scenario.cylinder", "Cylinder model: \"prescribed\" (incompressible, eq. (9) imposes the stroke) or \"compliant\" (oil column k_h = β·A_c²/V)."),
+    ("scenario.start", "Prescribed model's start: \"sprung_mass_at_rest\" (flow step on a rigid boom) or \"moving_with_boom\"."),
 ];
 
 /// Overrides `base` with `user`, key by key, refusing keys that `base` does not have.

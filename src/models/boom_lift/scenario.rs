@@ -3,11 +3,14 @@
 //! paper reports, side by side with ours.
 
 use super::hydraulic::HydraulicBoomLift;
-use super::{BoomLift, BoomLiftSample};
+use super::params::CylinderModel;
+use super::prescribed::PrescribedBoomLift;
+use super::{BoomLift, BoomLiftParams, BoomLiftSample};
 use crate::analysis::window_stats;
 use crate::error::Short;
 use crate::integrate::{
-    uniform_grid, Dopri5, Options, Problem, Rodas4, SecondOrder, Solver, Stats, MAX_GRID_SAMPLES,
+    uniform_grid, Dopri5, Options, Problem, Rodas4, SecondOrder, Solution, Solver, Stats,
+    MAX_GRID_SAMPLES,
 };
 use crate::linear::{mode_table, ModeRow};
 use crate::models::SimulationFailure;
@@ -139,6 +142,31 @@ pub struct Summary {
     /// Half the peak-to-peak clamp T_z over 0–3 s [N·m] (paper's front T_z: ΔT ≈ 20 000).
     #[cfg_attr(feature = "io", serde(rename = "front_clamp_Tz_start_amplitude_Nm"))]
     pub front_clamp_tz_start_amplitude: f64,
+    /// Half the peak-to-peak clamp T_z over 12 s – t_end [N·m] (paper's front T_z after the
+    /// stop: ΔT ≈ 5000).
+    #[cfg_attr(feature = "io", serde(rename = "front_clamp_Tz_stop_amplitude_Nm"))]
+    pub front_clamp_tz_stop_amplitude: f64,
+    /// Peak |F_x| of the clamp at the front contact (the whole horizontal force, Σ m ẍ) \[N\].
+    #[cfg_attr(feature = "io", serde(rename = "front_clamp_Fx_max_N"))]
+    pub front_clamp_fx_max: f64,
+    /// Half the peak-to-peak total vertical support force ΣF_y = W + Σ m ÿ over 0–3 s \[N\].
+    #[cfg_attr(feature = "io", serde(rename = "total_Fy_start_amplitude_N"))]
+    pub total_fy_start_amplitude: f64,
+    /// The same over 12 s – t_end \[N\].
+    #[cfg_attr(feature = "io", serde(rename = "total_Fy_stop_amplitude_N"))]
+    pub total_fy_stop_amplitude: f64,
+    /// Boom-root force along the boom axis (boom frame), mean over 3.5–4.5 s \[N\].
+    #[cfg_attr(feature = "io", serde(rename = "boom_axial_force_4s_N"))]
+    pub boom_axial_force_4s: f64,
+    /// The same, mean over 11.5–12 s \[N\] (paper: "F_x increasing until t = 12 s").
+    #[cfg_attr(feature = "io", serde(rename = "boom_axial_force_12s_N"))]
+    pub boom_axial_force_12s: f64,
+    /// Boom-root force in the global x direction, mean over 3.5–4.5 s \[N\].
+    #[cfg_attr(feature = "io", serde(rename = "boom_global_Fx_4s_N"))]
+    pub boom_global_fx_4s: f64,
+    /// The same, mean over 11.5–12 s \[N\].
+    #[cfg_attr(feature = "io", serde(rename = "boom_global_Fx_12s_N"))]
+    pub boom_global_fx_12s: f64,
     /// Peak cylinder force \[N\] (Fig. 15).
     #[cfg_attr(feature = "io", serde(rename = "cylinder_force_max_N"))]
     pub cylinder_force_max: f64,
@@ -185,16 +213,36 @@ pub fn run(
     lift: &BoomLift,
     opts: &RunOptions,
 ) -> Result<ScenarioRun, SimulationFailure<Vec<BoomLiftSample>>> {
-    let refused = |e| SimulationFailure::new(e, Vec::new());
-    let grid = output_grid(lift, opts).map_err(refused)?;
     let st = lift.static_state();
-    let x0 = SecondOrder::<BoomLift, 3>::state(&st.q, &nalgebra::SVector::zeros());
-    let problem = Problem::new(0.0, x0, lift.params().scenario.t_end)
-        .and_then(|p| p.with_stop_times(&lift.stop_times()))
+    let (sol, error) = integrate(lift, lift, &st.q, &nalgebra::SVector::zeros(), opts)?;
+    finish(
+        lift,
+        0..sol.t.len(),
+        |&i| lift.sample(sol.t[i], &sol.q(i), &sol.qd(i)),
+        sol.stats,
+        error,
+        || column_modes(lift),
+    )
+}
+
+/// Integrates `model` from `(q0, q̇0)` over the scenario of `column` (its end, stop times and
+/// output grid) with `opts.method`: the solution reached, and the error that stopped it early.
+fn integrate<L: crate::Lagrangian<N>, const N: usize>(
+    model: &L,
+    column: &BoomLift,
+    q0: &nalgebra::SVector<f64, N>,
+    qd0: &nalgebra::SVector<f64, N>,
+    opts: &RunOptions,
+) -> Result<(Solution<N, 2>, Option<Error>), SimulationFailure<Vec<BoomLiftSample>>> {
+    let refused = |e| SimulationFailure::new(e, Vec::new());
+    let grid = output_grid(column, opts).map_err(refused)?;
+    let x0 = SecondOrder::<L, N>::state(q0, qd0);
+    let problem = Problem::new(0.0, x0, column.params().scenario.t_end)
+        .and_then(|p| p.with_stop_times(&column.stop_times()))
         .and_then(|p| p.with_output_times(&grid))
         .map_err(refused)?;
     let options = solver_options(opts);
-    let system = SecondOrder::new(lift);
+    let system = SecondOrder::new(model);
     let result = match opts.method {
         Method::Dopri5 => Dopri5::new(options)
             .map_err(refused)?
@@ -203,17 +251,80 @@ pub fn run(
             .map_err(refused)?
             .solve_second_order(&system, &problem),
     };
-    let (sol, error) = match result {
+    Ok(match result {
         Ok(sol) => (sol, None),
         Err(f) => (*f.partial, Some(f.error)),
-    };
+    })
+}
+
+/// The damped modes of the compliant model about its static state, valve closed.
+fn column_modes(lift: &BoomLift) -> Result<Vec<ModeRow>, Error> {
+    Ok(mode_table(
+        &lift.static_linearization()?.damped_modes()?,
+        &super::COORDINATE_NAMES,
+    ))
+}
+
+/// The scenario on the ideal-cylinder model ([`PrescribedBoomLift`]): the luffing angle follows
+/// eq. (9) exactly, the boom is at the commanded speed from t = 0, and `(u, φ)` start as
+/// `scenario.start` says. The summary's modes are those of `(u, φ)` with the boom held (valve
+/// closed).
+///
+/// ```
+/// use lagrangian::models::boom_lift::{scenario, BoomLiftParams, PrescribedBoomLift};
+/// let lift = PrescribedBoomLift::new(BoomLiftParams::jlg_660sj())?;
+/// let run = scenario::run_prescribed(&lift, &scenario::RunOptions::default())?;
+/// // eq. (9): the stroke is 50·∫y dt = 0.585 m exactly.
+/// assert!((run.summary.cylinder_stroke - 0.585).abs() < 1e-9);
+/// # Ok::<(), lagrangian::Error>(())
+/// ```
+///
+/// # Errors
+/// As [`run`].
+pub fn run_prescribed(
+    lift: &PrescribedBoomLift,
+    opts: &RunOptions,
+) -> Result<ScenarioRun, SimulationFailure<Vec<BoomLiftSample>>> {
+    let column = lift.column_model();
+    let (q0, qd0) = lift.initial_state();
+    let (sol, error) = integrate(lift, column, &q0, &qd0, opts)?;
     finish(
-        lift,
+        column,
         0..sol.t.len(),
         |&i| lift.sample(sol.t[i], &sol.q(i), &sol.qd(i)),
         sol.stats,
         error,
+        || {
+            let mut p = lift.params().clone();
+            p.scenario.flow = vec![[0.0, 0.0]];
+            let held = PrescribedBoomLift::new(p)?;
+            let (q0, _) = held.initial_state();
+            let lin = crate::linear::linearize(&held, 0.0, &q0, &nalgebra::SVector::zeros())?;
+            Ok(mode_table(
+                &lin.damped_modes()?,
+                &["u SD1", "φ platform tilt"],
+            ))
+        },
     )
+}
+
+/// The scenario on the model that `params.scenario.cylinder` names: [`run_prescribed`] for
+/// [`CylinderModel::Prescribed`] (the default), [`run`] for [`CylinderModel::Compliant`].
+///
+/// # Errors
+/// As [`BoomLift::new`] (with no samples) and [`run`].
+pub fn run_configured(
+    params: &BoomLiftParams,
+    opts: &RunOptions,
+) -> Result<ScenarioRun, SimulationFailure<Vec<BoomLiftSample>>> {
+    let refused = |e| SimulationFailure::new(e, Vec::new());
+    match params.scenario.cylinder {
+        CylinderModel::Prescribed => run_prescribed(
+            &PrescribedBoomLift::new(params.clone()).map_err(refused)?,
+            opts,
+        ),
+        CylinderModel::Compliant => run(&BoomLift::new(params.clone()).map_err(refused)?, opts),
+    }
 }
 
 /// The same scenario on the stiff variant, the chamber pressure as a state with a relief valve
@@ -250,6 +361,7 @@ pub fn run_hydraulic(
         |(t, x)| lift.sample(**t, x),
         sol.stats,
         error,
+        || column_modes(lift.column_model()),
     )
 }
 
@@ -305,6 +417,7 @@ fn finish<S>(
     sample: impl Fn(&S) -> Result<BoomLiftSample, Error>,
     stats: Stats,
     error: Option<Error>,
+    modes: impl FnOnce() -> Result<Vec<ModeRow>, Error>,
 ) -> Result<ScenarioRun, SimulationFailure<Vec<BoomLiftSample>>> {
     let mut samples = Vec::with_capacity(states.size_hint().0);
     for s in states {
@@ -319,7 +432,7 @@ fn finish<S>(
     let z = nalgebra::SVector::zeros();
     let st = lift.static_state();
     let at_rest = lift.sample_at(0.0, &st.q, &z, &z);
-    let summary = match summarize(lift, &samples, &at_rest) {
+    let summary = match modes().and_then(|m| summarize_with_modes(lift, &samples, &at_rest, m)) {
         Ok(s) => s,
         Err(e) => return Err(SimulationFailure::new(e, samples)),
     };
@@ -341,6 +454,15 @@ pub fn summarize(
     samples: &[BoomLiftSample],
     at_rest: &BoomLiftSample,
 ) -> Result<Summary, Error> {
+    summarize_with_modes(lift, samples, at_rest, column_modes(lift)?)
+}
+
+fn summarize_with_modes(
+    lift: &BoomLift,
+    samples: &[BoomLiftSample],
+    at_rest: &BoomLiftSample,
+    modes: Vec<ModeRow>,
+) -> Result<Summary, Error> {
     let t: Vec<f64> = samples.iter().map(|s| s.t).collect();
     let col = |f: &dyn Fn(&BoomLiftSample) -> f64| samples.iter().map(f).collect::<Vec<f64>>();
     let t_end = t.last().copied().unwrap_or(0.0);
@@ -361,6 +483,8 @@ pub fn summarize(
     let clamp_tz = col(&|s| s.front_clamp.tz);
     let clamp_tz_abs = col(&|s| s.front_clamp.tz.abs());
     let force = col(&|s| s.cylinder.force);
+    let boom_axial = col(&|s| s.boom_root_local.fx);
+    let boom_fx = col(&|s| s.boom_root.fx);
     let w = lift.total_weight();
     let balance = samples
         .iter()
@@ -404,6 +528,15 @@ pub fn summarize(
         front_clamp_tz_max: window_stats(&t, &clamp_tz_abs, full.0, full.1)?.max,
         front_clamp_tz_mean: window_stats(&t, &clamp_tz_abs, 4.0, 12.0)?.mean,
         front_clamp_tz_start_amplitude: window_stats(&t, &clamp_tz, 0.0, 3.0)?.amplitude(),
+        front_clamp_tz_stop_amplitude: window_stats(&t, &clamp_tz, 12.0, t_end)?.amplitude(),
+        front_clamp_fx_max: window_stats(&t, &col(&|s| s.front_clamp.fx), full.0, full.1)?
+            .peak_abs(),
+        total_fy_start_amplitude: window_stats(&t, &clamp_fy, 0.0, 3.0)?.amplitude(),
+        total_fy_stop_amplitude: window_stats(&t, &clamp_fy, 12.0, t_end)?.amplitude(),
+        boom_axial_force_4s: window_stats(&t, &boom_axial, 3.5, 4.5)?.mean,
+        boom_axial_force_12s: window_stats(&t, &boom_axial, 11.5, 12.0)?.mean,
+        boom_global_fx_4s: window_stats(&t, &boom_fx, 3.5, 4.5)?.mean,
+        boom_global_fx_12s: window_stats(&t, &boom_fx, 11.5, 12.0)?.mean,
         cylinder_force_max: window_stats(&t, &force, full.0, full.1)?.max,
         cylinder_pressure_max: window_stats(&t, &force, full.0, full.1)?.max
             / lift.params().cylinder.area,
@@ -411,10 +544,7 @@ pub fn summarize(
         boom_omega_plateau: window_stats(&t, &omega, 4.0, 12.0)?.mean,
         reaction_balance_residual_max: balance,
         newton_euler_residual_max: newton,
-        modes: mode_table(
-            &lift.static_linearization()?.damped_modes()?,
-            &super::COORDINATE_NAMES,
-        ),
+        modes,
     })
 }
 
@@ -423,155 +553,328 @@ pub fn summarize(
 pub struct ComparisonRow {
     /// What is compared.
     pub quantity: &'static str,
-    /// The paper's value (`None` where the paper gives only a shape).
+    /// The paper's value (`None` where the paper gives only a shape, see `source`).
     pub paper: Option<f64>,
     /// Ours.
     pub ours: f64,
     /// Unit.
     pub unit: &'static str,
-    /// Where the paper's value comes from, or how ours reads it.
+    /// Where the paper's value comes from (figure or text), or what it says where it gives no
+    /// number.
+    pub source: &'static str,
+    /// The one-line reason for the difference (or for the agreement: a calibrated row is not a
+    /// validation). Details in docs/models/boom-lift.md §7.
     pub note: &'static str,
 }
 
-/// The table "paper vs ours" of [`docs/models/boom-lift.md`], from a summary.
+impl ComparisonRow {
+    /// `(ours − paper)/|paper|`, or `None` without a paper value or with a paper value of 0.
+    pub fn relative_difference(&self) -> Option<f64> {
+        self.paper
+            .filter(|p| *p != 0.0)
+            .map(|p| (self.ours - p) / p.abs())
+    }
+}
+
+/// The table "paper vs ours" of [`docs/models/boom-lift.md`] §7, from a summary: only the
+/// comparisons that measure the same thing (the paper's front-wheel figures read as the one
+/// frame that carries the whole machine, see §7 (a)), each with the reason for its difference.
 ///
 /// [`docs/models/boom-lift.md`]: https://github.com/lagrangian-rs/lagrangian/blob/main/docs/models/boom-lift.md
 pub fn comparison(s: &Summary) -> Vec<ComparisonRow> {
-    let row = |quantity, paper, ours, unit, note| ComparisonRow {
+    let row = |quantity, paper, ours, unit, source, note| ComparisonRow {
         quantity,
         paper,
         ours,
         unit,
+        source,
         note,
     };
+    let w = s.total_weight;
     vec![
         row(
-            "platform v_y plateau (4–12 s)",
-            Some(0.25),
+            "platform v_y plateau, 4–12 s",
+            Some(PAPER_LIFT_SPEED),
             s.platform_vy_plateau,
             "m/s",
-            "Fig. 20; ours calibrated (base-pin height)",
+            "Fig. 20, Fig. 1 data",
+            "calibrated (base-pin height A_y): agreement by construction",
         ),
         row(
-            "oscillation decay time",
+            "start oscillation decays within",
             Some(3.0),
             s.oscillation_decay_time,
             "s",
-            "text: 'drops after 3 seconds'; ours calibrated (c_h)",
+            "text on Figs. 5, 20",
+            "SD1 bending mode, not calibrated; ours: v_y within 5 % of 0.25 m/s of rigid",
         ),
         row(
-            "static ΣF_y(wheels) − W",
-            Some(0.0),
-            s.reaction_sum_static - s.total_weight,
-            "N",
-            "must vanish exactly",
-        ),
-        row(
-            "total weight W (machine + Q)",
-            None,
-            s.total_weight,
-            "N",
-            "(12519 + 454) kg · 9.81",
-        ),
-        row(
-            "front wheels F_y max",
-            Some(1.32e5),
-            s.front_fy_max,
-            "N",
-            "Fig. 5; exceeds W: see clamp reading",
-        ),
-        row(
-            "rear wheels F_y max",
-            Some(8.7e4),
-            s.rear_fy_max,
-            "N",
-            "Fig. 7",
-        ),
-        row(
-            "front/rear F_y peak ratio",
-            Some(1.32e5 / 8.7e4),
-            s.front_fy_max / s.rear_fy_max,
-            "-",
-            "text: 'about 52 %'",
-        ),
-        row(
-            "front F_y start amplitude ΔF",
-            Some(2000.0),
-            s.front_fy_start_amplitude,
-            "N",
-            "text (first seconds); ours over 0–3 s",
-        ),
-        row(
-            "front F_y stop amplitude ΔF",
-            Some(200.0),
-            s.front_fy_stop_amplitude,
-            "N",
-            "text, t > 12 s",
-        ),
-        row("front F_x max", Some(450.0), s.front_fx_max, "N", "text"),
-        row(
-            "front T_z max (axle)",
-            Some(77_000.0),
-            s.front_tz_max,
-            "N·m",
-            "Fig. 6; a wheel carries only r_w·F_x",
-        ),
-        row(
-            "front T_z mean (axle, 4–12 s)",
-            Some(55_000.0),
-            s.front_tz_mean,
-            "N·m",
-            "Fig. 6",
-        ),
-        row(
-            "front clamp F_y max",
+            "ΣF_y max (front frame carrying all)",
             Some(1.32e5),
             s.front_clamp_fy_max,
             "N",
-            "reading: front frame holds all",
+            "Fig. 5, front wheels",
+            "ΣF_y = W + Σmÿ; paper's machine ≈ 4 % heavier or mass counted twice",
         ),
         row(
-            "front clamp |T_z| max",
+            "front + rear F_y peaks",
+            Some((1.32e5 + 8.7e4) / w),
+            s.front_clamp_fy_max / w,
+            "W",
+            "Figs. 5, 7",
+            "ours ΣF_y max / W: no support split can give 1.72 (§7 (a))",
+        ),
+        row(
+            "ΔF_y at the start, 0–3 s",
+            Some(2000.0),
+            s.total_fy_start_amplitude,
+            "N",
+            "text on Fig. 5",
+            "ΣF_y half peak-to-peak; flow step into the SD1 bending mode",
+        ),
+        row(
+            "ΔF_y after the stop, 12–15 s",
+            Some(200.0),
+            s.total_fy_stop_amplitude,
+            "N",
+            "text on Fig. 5",
+            "ΣF_y half peak-to-peak; the ramp-down's kinks at 12 and 14 s",
+        ),
+        row(
+            "F_x max",
+            Some(450.0),
+            s.front_clamp_fx_max,
+            "N",
+            "text on Fig. 5",
+            "Σmẍ of the luffing boom; same order",
+        ),
+        row(
+            "front T_z max",
             Some(77_000.0),
             s.front_clamp_tz_max,
             "N·m",
-            "moment of all loads about front contact",
+            "Fig. 6",
+            "moment about the front contact: our centre of mass is further back (§7 (e))",
         ),
         row(
-            "front clamp |T_z| mean (4–12 s)",
+            "front T_z mean, 4–12 s",
             Some(55_000.0),
             s.front_clamp_tz_mean,
             "N·m",
-            "same reading",
+            "Fig. 6",
+            "W·(x_f − x_cg): the mass distribution, which no source gives (§7 (e))",
         ),
         row(
-            "front clamp T_z start amplitude",
+            "ΔT_z at the start (max − mean)",
+            Some(77_000.0 - 55_000.0),
+            s.front_clamp_tz_max - s.front_clamp_tz_mean,
+            "N·m",
+            "text on Fig. 6 (≈ 20 000)",
+            "the paper's own arithmetic 77 000 − 55 000; ours includes the slow rise",
+        ),
+        row(
+            "ΔT_z at the start, half peak-to-peak",
             Some(20_000.0),
             s.front_clamp_tz_start_amplitude,
             "N·m",
-            "text (0–4 s); ours over 0–3 s",
+            "text on Fig. 6",
+            "if the paper's ΔT is an amplitude: SD1 mode, 0–3 s",
+        ),
+        row(
+            "ΔT_z after the stop",
+            Some(5000.0),
+            s.front_clamp_tz_stop_amplitude,
+            "N·m",
+            "text on Fig. 6",
+            "half peak-to-peak over 12–15 s; includes the slow deceleration",
         ),
         row(
             "cylinder stroke",
             Some(0.585),
             s.cylinder_stroke,
             "m",
-            "eq. (9): ∫q dt / A_c",
+            "eq. (9): 50·∫y dt",
+            "imposed by the ideal cylinder (compliant: + change of oil compression)",
         ),
-        row("platform rise", None, s.platform_rise, "m", "Fig. 19"),
         row(
-            "boom ω_z plateau",
+            "boom axial force, 4 s → 12 s",
+            None,
+            s.boom_axial_force_12s - s.boom_axial_force_4s,
+            "N",
+            "Fig. 12: F_x 'increasing until 12 s'",
+            "boom frame: rises with θ as gravity turns into the axis (global F_x stays ≈ 0)",
+        ),
+        row(
+            "boom ω_z plateau, 4–12 s",
             None,
             s.boom_omega_plateau,
             "rad/s",
-            "Fig. 14",
+            "Fig. 14: almost constant",
+            "the ideal cylinder's θ̇(t); shape only",
+        ),
+        row(
+            "platform rise",
+            None,
+            s.platform_rise,
+            "m",
+            "Fig. 19: curve only",
+            "no number printed",
         ),
         row(
             "cylinder force max",
             None,
             s.cylinder_force_max,
             "N",
-            "Fig. 15",
+            "Fig. 15: curve only",
+            "no number printed",
         ),
     ]
+}
+
+/// A number with four significant digits, plain for 0.001 ≤ |v| < 10⁶ (so that the generated
+/// tables read like the paper's figures).
+pub fn format_value(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if (1e-3..1e6).contains(&a) {
+        let digits = 3 - a.log10().floor() as i32;
+        format!("{:.*}", digits.max(0) as usize, v)
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
+/// The comparison as a Markdown table (quantity, paper, ours, difference, reason): what the
+/// example prints and writes to `comparison.md`, and what docs/models/boom-lift.md §7 holds
+/// (a test checks that the two agree).
+pub fn comparison_markdown(rows: &[ComparisonRow]) -> String {
+    let mut out =
+        String::from("| quantity | paper | ours | difference | reason |\n|---|---|---|---|---|\n");
+    for r in rows {
+        let paper = match r.paper {
+            Some(p) => format!("{} {} ({})", format_value(p), r.unit, r.source),
+            None => format!("— ({})", r.source),
+        };
+        let diff = match (r.paper, r.relative_difference()) {
+            (_, Some(d)) => format!("{:+.1} %", 100.0 * d),
+            (Some(p), None) => format!("{} {}", format_value(r.ours - p), r.unit),
+            (None, None) => "—".to_string(),
+        };
+        out.push_str(&format!(
+            "| {} | {} | {} {} | {} | {} |\n",
+            r.quantity,
+            paper,
+            format_value(r.ours),
+            r.unit,
+            diff,
+            r.note
+        ));
+    }
+    out
+}
+
+/// One model variant of [`variants`]: the cylinder model, SD1's reading and the start.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variant {
+    /// Short name.
+    pub name: &'static str,
+    /// The parameters it runs.
+    pub params: BoomLiftParams,
+}
+
+/// The variants that the comparison of SD1's readings and of the cylinder models runs, from
+/// `base` (the default first): SD1 lifting on the tip (default), SD1 lifting on telescope and
+/// tip, SD1 axial on telescope and tip (the former default); the ideal cylinder with the sprung
+/// masses moving with the boom at t = 0; the compliant column with the flow's step and with a
+/// 0.5 s ramp-in.
+pub fn variants(base: &BoomLiftParams) -> Vec<Variant> {
+    use super::params::{PrescribedStart, Sd1Axis, Sd1Mass};
+    let with = |name, f: &dyn Fn(&mut BoomLiftParams)| {
+        let mut p = base.clone();
+        f(&mut p);
+        Variant { name, params: p }
+    };
+    vec![
+        with("ideal cylinder, SD1 lifting on tip (default)", &|_| {}),
+        with("ideal cylinder, SD1 lifting on telescope + tip", &|p| {
+            p.telescope.sd1_axis = Sd1Axis::Lifting;
+            p.telescope.sd1_mass = Sd1Mass::TelescopeAndTip;
+        }),
+        with("ideal cylinder, SD1 axial on telescope + tip", &|p| {
+            p.telescope.sd1_axis = Sd1Axis::Axial;
+            p.telescope.sd1_mass = Sd1Mass::TelescopeAndTip;
+        }),
+        with("ideal cylinder, sprung masses moving with boom", &|p| {
+            p.scenario.start = PrescribedStart::MovingWithBoom;
+        }),
+        with("compliant column, flow step", &|p| {
+            p.scenario.cylinder = CylinderModel::Compliant;
+        }),
+        with("compliant column, 0.5 s flow ramp-in", &|p| {
+            p.scenario.cylinder = CylinderModel::Compliant;
+            p.scenario.flow = ramped_in(&p.scenario.flow, 0.5);
+        }),
+    ]
+}
+
+/// The flow points with the opening step at the first point replaced by a linear ramp from 0
+/// over `ramp` seconds (points inside the ramp are dropped): the documented soft start of the
+/// compliant column. The stroke is shorter by `½·q₀·ramp/A_c`.
+pub fn ramped_in(flow: &[[f64; 2]], ramp: f64) -> Vec<[f64; 2]> {
+    let Some(&[t0, q0]) = flow.first() else {
+        return Vec::new();
+    };
+    let mut out = vec![[t0, 0.0], [t0 + ramp, q0]];
+    out.extend(flow.iter().skip(1).filter(|p| p[0] > t0 + ramp));
+    out
+}
+
+/// The figures of Figs. 5–7 and 20–21 for each of the [`variants`], as a Markdown table with the
+/// paper's values as its first row (docs/models/boom-lift.md §7).
+///
+/// # Errors
+/// The first variant's run error.
+pub fn variants_markdown(base: &BoomLiftParams, opts: &RunOptions) -> Result<String, Error> {
+    let mut out = String::from(
+        "| model | ΔF_y start [N] | ΔF_y stop [N] | decay [s] | ΔT_z start [N·m] | v_y 4–12 s [m/s] | stroke [m] |\n\
+         |---|---|---|---|---|---|---|\n\
+         | paper (text on Figs. 5, 6, 20) | ≈ 2000 | ≈ 200 | ≈ 3 | ≈ 20 000 | ≈ 0.25 | 0.585 |\n",
+    );
+    for v in variants(base) {
+        let s = run_configured(&v.params, opts)
+            .map_err(|f| f.error)?
+            .summary;
+        out.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} ({}–{}) | {} |\n",
+            v.name,
+            format_value(s.total_fy_start_amplitude),
+            format_value(s.total_fy_stop_amplitude),
+            format_value(s.oscillation_decay_time),
+            format_value(s.front_clamp_tz_start_amplitude),
+            format_value(s.platform_vy_plateau),
+            format_value(s.platform_vy_plateau_range[0]),
+            format_value(s.platform_vy_plateau_range[1]),
+            format_value(s.cylinder_stroke),
+        ));
+    }
+    Ok(out)
+}
+
+/// The whole generated block of docs/models/boom-lift.md §7: the comparison of the default run
+/// and the table of variants.
+///
+/// # Errors
+/// As [`variants_markdown`].
+pub fn comparison_document(
+    base: &BoomLiftParams,
+    default_run: &Summary,
+    opts: &RunOptions,
+) -> Result<String, Error> {
+    Ok(format!(
+        "{}\nThe same figures for SD1's readings and the cylinder models (`scenario::variants`):\n\n{}",
+        comparison_markdown(&comparison(default_run)),
+        variants_markdown(base, opts)?
+    ))
 }
