@@ -707,9 +707,14 @@ fn boom_lift_linearisation_agrees_with_the_hessians_of_its_energies() -> Result<
     println!("boom lift: K {ek:.1e}, C {ec:.1e} (relative to the largest entry)");
     assert!(ek < 1e-10 && ec < 1e-10, "{ek:e} {ec:e}");
     assert!(lin.qdd.amax() < 1e-9, "an equilibrium: {:?}", lin.qdd);
-    // With the flow on at t = 0 the oil column pushes against the commanded speed: not at rest.
-    let moving = lift.linearization(0.0, &q, &SVector::zeros())?;
-    assert!(rel(&moving.stiffness, &k) > 1e-6);
+    // With the flow on at t = 0 a column damping pushes against the commanded speed: not at
+    // rest. (The default has no column damping, issue 19; 10⁵ N·s/m is its former value.)
+    let mut damped = BoomLiftParams::jlg_660sj();
+    damped.cylinder.damping = 1e5;
+    let damped = BoomLift::new(damped)?;
+    let q0 = damped.static_state().q;
+    let moving = damped.linearization(0.0, &q0, &SVector::zeros())?;
+    assert!(rel(&moving.stiffness, &damped.stiffness_matrix(0.0, &q0)) > 1e-6);
     let modes = lift.modes()?;
     let undamped = lin.undamped_modes()?;
     for n in 0..3 {

@@ -18,7 +18,11 @@ use lagrangian::nalgebra::SVector;
 use lagrangian::{DualScalar, Dynamics, EquationsOfMotion, Lagrangian};
 
 fn lift() -> (BoomLift, Hand) {
-    let p = BoomLiftParams::jlg_660sj();
+    // The hand model writes SD1 along the telescope (the axial reading), whose Coriolis term
+    // the mutants flip.
+    let mut p = BoomLiftParams::jlg_660sj();
+    p.telescope.sd1_axis = lagrangian::models::boom_lift::Sd1Axis::Axial;
+    p.telescope.sd1_mass = lagrangian::models::boom_lift::Sd1Mass::TelescopeAndTip;
     let m = BoomLift::new(p.clone()).unwrap();
     let s0 = m.static_state().commanded_length;
     (m, Hand { p, s0 })
