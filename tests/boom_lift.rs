@@ -441,7 +441,7 @@ fn lifting_scenario_reproduces_the_papers_shape() {
             sol.t[b], x.inertial_force[1], rate
         );
         assert!(
-            (rate - x.inertial_force[1]).abs() < 3.0, // measured ≤ 1.3 N
+            (rate - x.inertial_force[1]).abs() < 3.0, // measured ≤ 2.3 N (≤ 1.3 N with SD1 axial)
             "t = {}: dP/dt = {rate} N, Σ m a_y = {} N",
             sol.t[b],
             x.inertial_force[1]
