@@ -24,6 +24,9 @@ mod boom_lift_geometry;
 #[cfg(feature = "models")]
 #[path = "boom_lift_hydraulic.rs"]
 mod boom_lift_hydraulic;
+#[cfg(feature = "models")]
+#[path = "boom_lift_prescribed.rs"]
+mod boom_lift_prescribed;
 #[path = "closed_form.rs"]
 mod closed_form;
 #[cfg(feature = "models")]
