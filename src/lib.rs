@@ -74,6 +74,8 @@ pub mod models;
 pub mod plot;
 pub mod shaping;
 mod spd;
+#[cfg(feature = "parallel")]
+pub mod study;
 
 pub use dynamics::{derive_equations_of_motion, Dynamics, Energy, EquationsOfMotion, PowerBalance};
 pub use error::Error;

@@ -1,0 +1,296 @@
+//! The studies of the two paper models (feature `io`): each case builds the model from a
+//! parameter file plus the case's overrides, runs the paper's scenario with the model's own
+//! runner, and returns a few scalars; and [`run_file`], a whole study from a TOML file.
+//!
+//! - Pile press ([`pile_press_case`]): the keys are those of the pile press's parameter file
+//!   (`params.*`, `scenario.*`, see `models::pile_press::config`); the outputs are the dynamic
+//!   coefficients `k` of the rope-fall force at the start and after the slewing brake and the
+//!   force peaks, from [`PilePressRun::rope_coefficients`](crate::models::pile_press::PilePressRun::rope_coefficients).
+//! - Boom lift ([`boom_lift_case`]): the keys are those of the boom lift's parameter file
+//!   (`load.mass`, …), and one derived key, `scenario.flow_ramp_in` \[s\]: the paper's flow is a
+//!   step to 0.0009 m³/s at t = 0 (no ramp-in parameter exists), so a ramp-in time τ > 0
+//!   replaces its first breakpoint by a linear ramp from 0 at t = 0 to the same flow at t = τ
+//!   (τ = 0 keeps the step); the outputs are the front wheels' vertical reaction (peak, static,
+//!   their ratio, start-up amplitude) from [`scenario::run`](crate::models::boom_lift::scenario::run).
+
+use super::spec::{with_overrides, StudySpec};
+use super::{output, Case, CaseError, Column, Progress, Runner, Shard, StudyResults};
+use crate::models::boom_lift::{scenario, BoomLift, BoomLiftParams};
+use crate::models::pile_press::config::{read_config, PilePressConfig};
+use crate::models::pile_press::PilePress;
+use crate::Error;
+use std::path::{Path, PathBuf};
+
+/// The derived boom-lift key: the ramp-in time of the flow \[s\].
+pub const FLOW_RAMP_IN: &str = "scenario.flow_ramp_in";
+
+/// The outputs of [`pile_press_case`].
+pub fn pile_press_outputs() -> Vec<Column> {
+    vec![
+        Column::new("k_dyn_start", "-"),
+        Column::new("k_dyn_slew_brake", "-"),
+        Column::new("rope_force_max_start", "N"),
+        Column::new("rope_force_max_slew_brake", "N"),
+        Column::new("rope_force_mean_start", "N"),
+    ]
+}
+
+/// One pile-press case: `base` with the case's values at its keys, the paper's scenario run by
+/// [`PilePress::simulate`], the outputs of [`pile_press_outputs`].
+///
+/// # Errors
+/// A [`CaseError`]: a bad override or parameter value, or the run's failure with the time it
+/// reached.
+pub fn pile_press_case(base: &PilePressConfig, case: &Case<'_>) -> Result<Vec<f64>, CaseError> {
+    let c = with_overrides(base, case.pairs())?;
+    c.params.validate()?;
+    c.scenario.validate()?;
+    let model = PilePress::new(c.params, c.scenario)?;
+    let run = model.simulate().map_err(|f| {
+        let end = f.partial.samples.last().map(|s| s.t);
+        CaseError::from_failure(&f, end)
+    })?;
+    let [k0, k1] = run.rope_coefficients(&model)?;
+    Ok(vec![k0.k, k1.k, k0.max, k1.max, k0.mean])
+}
+
+/// The outputs of [`boom_lift_case`].
+pub fn boom_lift_outputs() -> Vec<Column> {
+    vec![
+        Column::new("front_fy_max", "N"),
+        Column::new("front_fy_static", "N"),
+        Column::new("front_fy_dynamic_factor", "-"),
+        Column::new("front_fy_start_amplitude", "N"),
+        Column::new("rear_fy_max", "N"),
+    ]
+}
+
+/// One boom-lift case: `base` with the case's values at its keys (and [`FLOW_RAMP_IN`]), the
+/// paper's lifting scenario run by [`scenario::run`] with its default options, the outputs of
+/// [`boom_lift_outputs`].
+///
+/// # Errors
+/// A [`CaseError`]: a bad override or parameter value (a ramp-in not within `[0, s)` of the
+/// flow's next breakpoint `s`), or the run's failure with the time it reached.
+pub fn boom_lift_case(base: &BoomLiftParams, case: &Case<'_>) -> Result<Vec<f64>, CaseError> {
+    let mut p = with_overrides(base, case.pairs().filter(|(k, _)| *k != FLOW_RAMP_IN))?;
+    if let Ok(tau) = case.value(FLOW_RAMP_IN) {
+        p.scenario.flow = ramped_flow(&p.scenario.flow, tau)?;
+    }
+    let lift = BoomLift::new(p)?;
+    let run = scenario::run(&lift, &scenario::RunOptions::default()).map_err(|f| {
+        let end = f.partial.last().map(|s| s.t);
+        CaseError::from_failure(&f, end)
+    })?;
+    let s = &run.summary;
+    Ok(vec![
+        s.front_fy_max,
+        s.front_fy_static,
+        s.front_fy_max / s.front_fy_static,
+        s.front_fy_start_amplitude,
+        s.rear_fy_max,
+    ])
+}
+
+/// The flow breakpoints with the first one, `(t₀, q₀)`, replaced by a ramp from 0 at `t₀` to
+/// `q₀` at `t₀ + τ`.
+fn ramped_flow(flow: &[[f64; 2]], tau: f64) -> Result<Vec<[f64; 2]>, Error> {
+    let Some(&[t0, q0]) = flow.first() else {
+        return Err(Error::invalid_parameter(
+            FLOW_RAMP_IN,
+            tau,
+            "a flow profile to ramp in",
+        ));
+    };
+    let next = flow.get(1).map_or(f64::INFINITY, |p| p[0]);
+    if !(tau.is_finite() && tau >= 0.0 && t0 + tau < next) {
+        return Err(Error::invalid_parameter(
+            FLOW_RAMP_IN,
+            tau,
+            format!("a ramp-in time ≥ 0 s ending before the flow's next breakpoint at {next} s"),
+        ));
+    }
+    if tau == 0.0 {
+        return Ok(flow.to_vec());
+    }
+    let mut out = vec![[t0, 0.0], [t0 + tau, q0]];
+    out.extend_from_slice(&flow[1..]);
+    Ok(out)
+}
+
+/// How [`run_file`] runs a study file.
+#[derive(Debug, Clone)]
+pub struct FileRun {
+    /// Output folder.
+    pub out: PathBuf,
+    /// Threads (0: rayon's default).
+    pub threads: usize,
+    /// Progress display.
+    pub progress: Progress,
+    /// Run only this shard, writing `<name>.shard-K-of-N.csv`; `None`: the whole study.
+    pub shard: Option<Shard>,
+    /// Instead of running: merge the `N` shard files of the study in `out` into `<name>.csv`.
+    pub merge: Option<usize>,
+}
+
+impl FileRun {
+    /// The whole study into `out`, default threads, automatic progress.
+    pub fn new(out: impl Into<PathBuf>) -> Self {
+        Self {
+            out: out.into(),
+            threads: 0,
+            progress: Progress::Auto,
+            shard: None,
+            merge: None,
+        }
+    }
+}
+
+/// What [`run_file`] did.
+#[derive(Debug, Clone)]
+pub struct FileReport {
+    /// The study as read.
+    pub spec: StudySpec,
+    /// Its results (one shard's, or the whole study's).
+    pub results: StudyResults,
+    /// The files written.
+    pub written: Vec<PathBuf>,
+}
+
+/// The file of shard `k` of `n` of study `name` in `dir`.
+pub fn shard_file(dir: &Path, name: &str, shard: Shard) -> PathBuf {
+    dir.join(format!(
+        "{name}.shard-{}-of-{}.csv",
+        shard.index(),
+        shard.count()
+    ))
+}
+
+/// Runs (or merges) the study of a TOML file ([`StudySpec`]) for its model, and writes
+/// `<name>.csv` (or one shard's file), `<name>.schema.json`, with feature `parquet`
+/// `<name>.parquet`, and with feature `plot` the figures of the file.
+///
+/// # Errors
+/// The study file's and the model parameter file's errors; [`Error::Config`] for an unknown
+/// model; the merge's errors; [`Error::Io`] for a file that cannot be written.
+pub fn run_file(path: &Path, how: &FileRun) -> Result<FileReport, Error> {
+    let spec = StudySpec::read(path)?;
+    let outputs = match spec.model.as_str() {
+        "pile_press" => pile_press_outputs(),
+        "boom_lift" => boom_lift_outputs(),
+        other => {
+            return Err(Error::Config {
+                location: path.display().to_string(),
+                message: format!("model `{other}`: expected pile_press or boom_lift"),
+            })
+        }
+    };
+    std::fs::create_dir_all(&how.out).map_err(|e| Error::Io {
+        path: how.out.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let mut written = Vec::new();
+    let results = if let Some(n) = how.merge {
+        let parts = (0..n)
+            .map(|k| {
+                let s = Shard::new(k, n)?;
+                output::read_csv(
+                    &shard_file(&how.out, &spec.name, s),
+                    &spec.design,
+                    &outputs,
+                    s,
+                )
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        super::merge(parts)?
+    } else {
+        let runner = Runner::new()
+            .threads(how.threads)
+            .progress(how.progress)
+            .shard(how.shard.unwrap_or(Shard::ALL));
+        match spec.model.as_str() {
+            "pile_press" => {
+                let base = match &spec.parameters {
+                    Some(p) => read_config(p)?,
+                    None => PilePressConfig::default(),
+                };
+                runner.run(&spec.design, &outputs, |c| pile_press_case(&base, c))?
+            }
+            _ => {
+                let base = match &spec.parameters {
+                    Some(p) => {
+                        let text = std::fs::read_to_string(p).map_err(|e| Error::Io {
+                            path: p.display().to_string(),
+                            message: e.to_string(),
+                        })?;
+                        BoomLiftParams::from_toml(&text, &p.display().to_string())?
+                    }
+                    None => BoomLiftParams::jlg_660sj(),
+                };
+                runner.run(&spec.design, &outputs, |c| boom_lift_case(&base, c))?
+            }
+        }
+    };
+    let sampling = spec.design.sampling().to_string();
+    if let (Some(s), None) = (how.shard, how.merge) {
+        let f = shard_file(&how.out, &spec.name, s);
+        output::write_csv(&results, &f)?;
+        written.push(f);
+        return Ok(FileReport {
+            spec,
+            results,
+            written,
+        });
+    }
+    let csv = how.out.join(format!("{}.csv", spec.name));
+    output::write_csv(&results, &csv)?;
+    written.push(csv);
+    let schema = how.out.join(format!("{}.schema.json", spec.name));
+    std::fs::write(
+        &schema,
+        output::schema_json(&results, &spec.name, &sampling),
+    )
+    .map_err(|e| Error::Io {
+        path: schema.display().to_string(),
+        message: e.to_string(),
+    })?;
+    written.push(schema);
+    #[cfg(feature = "parquet")]
+    {
+        let pq = how.out.join(format!("{}.parquet", spec.name));
+        output::write_parquet(&results, &pq)?;
+        written.push(pq);
+    }
+    #[cfg(feature = "plot")]
+    for fig in &spec.figures {
+        let file = fig
+            .file
+            .clone()
+            .unwrap_or_else(|| format!("{}_{}_{}.svg", spec.name, fig.output, fig.kind));
+        let path = how.out.join(file);
+        super::figure::draw(&results, fig, &path)?;
+        written.push(path);
+    }
+    Ok(FileReport {
+        spec,
+        results,
+        written,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ramped_flow_replaces_the_step() {
+        let f = [[0.0, 9e-4], [12.0, 9e-4], [14.0, 0.0]];
+        assert_eq!(ramped_flow(&f, 0.0).unwrap(), f.to_vec());
+        assert_eq!(
+            ramped_flow(&f, 1.5).unwrap(),
+            vec![[0.0, 0.0], [1.5, 9e-4], [12.0, 9e-4], [14.0, 0.0]]
+        );
+        assert!(ramped_flow(&f, 12.0).is_err());
+        assert!(ramped_flow(&f, -1.0).is_err());
+    }
+}
