@@ -39,6 +39,10 @@ fn main() {
 #[path = "support/cli.rs"]
 mod cli;
 
+#[cfg(all(feature = "plot", feature = "io", feature = "parallel"))]
+#[path = "support/study_cli.rs"]
+mod study_cli;
+
 #[cfg(all(feature = "plot", feature = "io"))]
 fn main() {
     if let Err(e) = app::run() {
@@ -102,6 +106,10 @@ mod app {
         /// fig_shaping_*.svg)
         #[arg(long, value_enum, default_value_t = ShaperChoice::None)]
         shaper: ShaperChoice,
+        /// Run the parameter study of this file instead, into --out [default: target/studies]
+        /// (docs/studies.md; needs --features parallel)
+        #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["params", "write_params"])]
+        study: Option<PathBuf>,
     }
 
     /// The scenario with the chosen integrator; `auto` says on stdout when it switches.
@@ -162,6 +170,18 @@ mod app {
     /// where the results will go, before any file is read or anything is run.
     fn parse_args() -> Result<Args, Error> {
         let cli = <Cli as clap::Parser>::parse();
+        if let Some(study) = &cli.study {
+            // The study's own command line (examples/support/study_cli.rs) with its defaults.
+            #[cfg(feature = "parallel")]
+            super::study_cli::run_path(study, cli.out.clone())?;
+            #[cfg(feature = "parallel")]
+            std::process::exit(0);
+            #[cfg(not(feature = "parallel"))]
+            return Err(Error::Config {
+                location: format!("--study {}", study.display()),
+                message: "a study needs the `parallel` feature (--features parallel)".into(),
+            });
+        }
         match &cli.write_params {
             Some(path) => super::cli::check_new_file(path, cli.force)?,
             None => {

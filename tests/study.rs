@@ -274,7 +274,7 @@ fn csv_round_trips_failures_and_has_units_in_its_header() {
         .find(|l| l.contains("not underdamped"))
         .unwrap();
     // Empty outputs, the message, and t_reached = 0.
-    assert!(failed.ends_with(",0"), "{failed}");
+    assert!(failed.ends_with(",0.0"), "{failed}");
     assert!(failed.contains(",,,"), "{failed}");
     let schema = output::schema_json(&r, "oscillator", &design().sampling().to_string());
     assert!(schema.contains(

@@ -27,11 +27,20 @@ fn io_err(path: &Path, e: impl std::fmt::Display) -> Error {
 }
 
 /// The shortest text that parses back to the same `f64`: plain for magnitudes in
-/// `[1e-4, 1e15)` and zero, exponent form otherwise (both of Rust's float formats round-trip).
+/// `[1e-4, 1e15)` and zero, exponent form otherwise (both of Rust's float formats round-trip),
+/// with `.0` after a whole number so that a reader guessing types (DuckDB, Polars) takes the
+/// column as floating point.
 pub fn format_f64(v: f64) -> String {
     let a = v.abs();
-    if v == 0.0 || (1e-4..1e15).contains(&a) || !v.is_finite() {
+    if !v.is_finite() {
         format!("{v}")
+    } else if v == 0.0 || (1e-4..1e15).contains(&a) {
+        let s = format!("{v}");
+        if s.contains('.') {
+            s
+        } else {
+            s + ".0"
+        }
     } else {
         format!("{v:e}")
     }
@@ -381,6 +390,8 @@ mod tests {
             assert_eq!(format_f64(v).parse::<f64>().unwrap().to_bits(), v.to_bits());
         }
         assert_eq!(format_f64(0.25), "0.25");
+        assert_eq!(format_f64(100.0), "100.0");
+        assert_eq!(format_f64(-0.0), "-0.0");
         assert_eq!(format_f64(1.5e-7), "1.5e-7");
     }
 }

@@ -1,0 +1,33 @@
+//! The boom-lift parameter study of docs/studies.md: the peak vertical reaction of the front
+//! wheels against the ramp-in time of the lifting flow and the load in the basket, a 20 × 20
+//! grid of the paper's 15-s lifting scenario (docs/studies/boom_lift.toml), with its heat maps.
+//!
+//! ```text
+//! cargo run --release --features parallel --example boom_lift_study -- [--study FILE.toml]
+//!     [--out DIR] [--threads N] [--shard K/N | --merge N] [--quiet]
+//! ```
+//!
+//! - `--shard K/N` (or Slurm's `SLURM_ARRAY_TASK_ID`/`SLURM_ARRAY_TASK_COUNT`, or a Kubernetes
+//!   Indexed Job's `JOB_COMPLETION_INDEX` with `STUDY_SHARD_COUNT`): runs one shard and writes
+//!   `<name>.shard-K-of-N.csv`; `--merge N` merges the N shard files, checking every case is
+//!   present once, and writes what a single run writes (docs/studies.md).
+//! - Results: `<name>.csv`, `<name>.schema.json` (units), `<name>.parquet` with feature
+//!   `parquet`, and the study file's figures as SVG, in `--out` (default `target/studies`).
+
+#[cfg(not(all(feature = "parallel", feature = "io", feature = "plot")))]
+fn main() {
+    eprintln!(
+        "the boom_lift_study example needs the `parallel`, `io` and `plot` features \
+         (`--features parallel` with the default features)"
+    );
+    std::process::exit(2);
+}
+
+#[cfg(all(feature = "parallel", feature = "io", feature = "plot"))]
+#[path = "support/study_cli.rs"]
+mod study_cli;
+
+#[cfg(all(feature = "parallel", feature = "io", feature = "plot"))]
+fn main() {
+    study_cli::main("boom_lift");
+}

@@ -1,0 +1,161 @@
+//! Small studies of the two paper models (`lagrangian::study::machines`, features `parallel` and
+//! `io`): every case equals the model built by hand with the same values, the rows are the same
+//! bits at 1 and 2 threads, a bad value is a failed row naming it, and the trends are the
+//! physical ones (a shorter hoist ramp, a harder brake: a larger dynamic coefficient).
+#![cfg(all(feature = "parallel", feature = "io"))]
+
+use lagrangian::models::boom_lift::{scenario, BoomLift, BoomLiftParams};
+use lagrangian::models::pile_press::config::PilePressConfig;
+use lagrangian::models::pile_press::PilePress;
+use lagrangian::study::machines::{
+    boom_lift_case, boom_lift_outputs, pile_press_case, pile_press_outputs, FLOW_RAMP_IN,
+};
+use lagrangian::study::{Axis, Column, Design, Progress, Runner};
+
+/// The paper's scenario shortened to 12 s (hoist braked at 4 s, slew at 5 s) to keep the test
+/// quick: both analysis windows, [0, 10] s and [5, 12] s, still lie within the run.
+fn short_pile_press() -> PilePressConfig {
+    let mut c = PilePressConfig::default();
+    c.scenario.t_end = 12.0;
+    c.scenario.hoist_stop = 4.0;
+    c.scenario.slew_stop = 5.0;
+    c.scenario.output_step = 0.005;
+    c
+}
+
+#[test]
+fn pile_press_cases_are_the_hand_built_models_and_follow_the_physics() {
+    let base = short_pile_press();
+    let ramps = vec![0.05, 0.6];
+    let torques = vec![200.0, 800.0];
+    let design = Design::grid(vec![
+        Axis::new(Column::new("scenario.hoist_ramp", "s"), ramps.clone()),
+        Axis::new(
+            Column::new("params.slew_brake_torque", "N·m"),
+            torques.clone(),
+        ),
+    ])
+    .unwrap();
+    let run = |threads| {
+        Runner::new()
+            .threads(threads)
+            .progress(Progress::Quiet)
+            .run(&design, &pile_press_outputs(), |c| {
+                pile_press_case(&base, c)
+            })
+            .unwrap()
+    };
+    let one = run(1);
+    assert_eq!(one.failures(), 0, "{:?}", one.rows);
+    assert!(one.same_bits(&run(2)));
+    for r in &one.rows {
+        let mut c = base.clone();
+        c.scenario.hoist_ramp = r.params[0];
+        c.params.slew_brake_torque = r.params[1];
+        let model = PilePress::new(c.params, c.scenario).unwrap();
+        let [k0, k1] = model.simulate().unwrap().rope_coefficients(&model).unwrap();
+        let want = [k0.k, k1.k, k0.max, k1.max, k0.mean];
+        let got = r.outcome.as_ref().unwrap();
+        assert!(
+            got.iter()
+                .zip(want)
+                .all(|(a, b)| a.to_bits() == b.to_bits()),
+            "case {}: {got:?} vs {want:?}",
+            r.case
+        );
+        // The mean over the start window is the static rope-fall force m4·g/a = 7848 N to within
+        // the oscillation's share (the pile hangs still on average).
+        assert!((k0.mean - 7848.0).abs() / 7848.0 < 0.05, "{}", k0.mean);
+    }
+    let k = |case: usize, j: usize| one.output(case, j).unwrap();
+    // Cases: (ramp, torque) = (0.05, 200), (0.05, 800), (0.6, 200), (0.6, 800).
+    // A slower hoist ramp lifts the pile more gently: smaller k at the start.
+    assert!(
+        k(2, 0) < k(0, 0),
+        "k_start {} (0.6 s) vs {} (0.05 s)",
+        k(2, 0),
+        k(0, 0)
+    );
+    // A harder slewing brake stops the boom more abruptly: larger k after the brake.
+    assert!(
+        k(1, 1) > k(0, 1),
+        "k_brake {} (800 N·m) vs {} (200 N·m)",
+        k(1, 1),
+        k(0, 1)
+    );
+    // Dynamic coefficients are peaks over means: ≥ 1.
+    assert!(one
+        .rows
+        .iter()
+        .all(|r| r.outcome.as_ref().unwrap()[..2].iter().all(|&k| k >= 1.0)));
+}
+
+#[test]
+fn a_bad_pile_press_value_fails_its_case_and_names_the_parameter() {
+    let base = short_pile_press();
+    let design = Design::list(
+        vec![Column::new("params.slew_brake_torque", "N·m")],
+        &[vec![-5.0], vec![400.0]],
+    )
+    .unwrap();
+    let r = Runner::new()
+        .progress(Progress::Quiet)
+        .run(&design, &pile_press_outputs(), |c| {
+            pile_press_case(&base, c)
+        })
+        .unwrap();
+    assert_eq!(r.failures(), 1);
+    let e = r.rows[0].outcome.as_ref().unwrap_err();
+    assert!(e.message.contains("slew_brake_torque"), "{}", e.message);
+    assert_eq!(e.t_reached, None); // refused before the run
+    assert!(r.rows[1].outcome.is_ok());
+    // An unknown key is refused naming it.
+    let design = Design::list(vec![Column::new("params.brake", "N·m")], &[vec![1.0]]).unwrap();
+    let r = Runner::new()
+        .progress(Progress::Quiet)
+        .run(&design, &pile_press_outputs(), |c| {
+            pile_press_case(&base, c)
+        })
+        .unwrap();
+    let e = r.rows[0].outcome.as_ref().unwrap_err();
+    assert!(e.message.contains("no key `brake`"), "{}", e.message);
+}
+
+#[test]
+fn boom_lift_ramp_in_and_load_are_the_hand_built_model() {
+    let base = BoomLiftParams::jlg_660sj();
+    let design = Design::list(
+        vec![
+            Column::new(FLOW_RAMP_IN, "s"),
+            Column::new("load.mass", "kg"),
+        ],
+        &[vec![1.0, 200.0], vec![0.0, 454.0]],
+    )
+    .unwrap();
+    let r = Runner::new()
+        .threads(2)
+        .progress(Progress::Quiet)
+        .run(&design, &boom_lift_outputs(), |c| boom_lift_case(&base, c))
+        .unwrap();
+    assert_eq!(r.failures(), 0, "{:?}", r.rows);
+    let mut p = base.clone();
+    let q = p.scenario.flow[0][1];
+    p.scenario.flow = vec![[0.0, 0.0], [1.0, q], [12.0, q], [14.0, 0.0]];
+    p.load.mass = 200.0;
+    let s = scenario::run(&BoomLift::new(p).unwrap(), &Default::default())
+        .unwrap()
+        .summary;
+    let got = r.rows[0].outcome.as_ref().unwrap();
+    assert_eq!(got[0].to_bits(), s.front_fy_max.to_bits());
+    assert_eq!(got[1].to_bits(), s.front_fy_static.to_bits());
+    assert_eq!(got[2], s.front_fy_max / s.front_fy_static);
+    // The paper's case (step of the flow, 454 kg) is the model's default run.
+    let s = scenario::run(&BoomLift::new(base).unwrap(), &Default::default())
+        .unwrap()
+        .summary;
+    assert_eq!(r.rows[1].outcome.as_ref().unwrap()[0], s.front_fy_max);
+    // The peak is above the static reaction, and ramping the flow in softens the start-up
+    // oscillation (1 s ramp at 200 kg against the step at 454 kg: both effects lower it).
+    assert!(got[2] > 1.0);
+    assert!(got[3] < r.rows[1].outcome.as_ref().unwrap()[3]);
+}
