@@ -327,7 +327,7 @@ fn shards_from_the_array_job_environment() {
         assert!(Shard::parse(bad).is_err(), "{bad}");
     }
     // Every case is in exactly one shard.
-    let mut seen = vec![0; 17];
+    let mut seen = [0; 17];
     for k in 0..4 {
         for i in Shard::new(k, 4).unwrap().cases(17) {
             seen[i] += 1;

@@ -2,6 +2,7 @@
 //! `pile_press --study FILE.toml`): runs a study file with `lagrangian::study::machines::run_file`,
 //! one shard of it, or the merge of its shards, and prints what the results say.
 
+use lagrangian::study::figure::Cells;
 use lagrangian::study::machines::{run_file, FileRun};
 use lagrangian::study::{Progress, Shard, StudyResults};
 use lagrangian::Error;
@@ -100,15 +101,9 @@ pub fn run(args: &StudyArgs, default_study: &Path) -> Result<(), Error> {
     Ok(())
 }
 
-/// Output `z` over the grid of `x` and `y`: `(x values, y values, z[iy][ix])`.
-fn table(
-    r: &StudyResults,
-    x: &str,
-    y: &str,
-    z: &str,
-) -> Option<(Vec<f64>, Vec<f64>, Vec<Vec<f64>>)> {
-    let c = lagrangian::study::figure::cells(r, x, y, z).ok()?;
-    Some((c.x, c.y, c.z))
+/// Output `z` over the grid of `x` and `y`.
+fn table(r: &StudyResults, x: &str, y: &str, z: &str) -> Option<Cells> {
+    lagrangian::study::figure::cells(r, x, y, z).ok()
 }
 
 fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -123,10 +118,15 @@ fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
 /// brake below a few limits.
 fn pile_press_findings(r: &StudyResults) {
     let (ramp, torque) = ("scenario.hoist_ramp", "params.slew_brake_torque");
-    let Some((ramps, torques, k0)) = table(r, ramp, torque, "k_dyn_start") else {
+    let Some(Cells {
+        x: ramps,
+        y: torques,
+        z: k0,
+    }) = table(r, ramp, torque, "k_dyn_start")
+    else {
         return;
     };
-    let Some((_, _, k1)) = table(r, ramp, torque, "k_dyn_slew_brake") else {
+    let Some(Cells { x: _, y: _, z: k1 }) = table(r, ramp, torque, "k_dyn_slew_brake") else {
         return;
     };
     println!("\nk at the start against the hoist ramp (its range over the brake torques):");
@@ -148,7 +148,7 @@ fn pile_press_findings(r: &StudyResults) {
     println!("\nThe largest brake torque of the grid with k_brake ≤ limit at that and every smaller torque, for every hoist ramp:");
     println!("| limit | brake torque [N·m] |");
     println!("|---:|---:|");
-    for limit in [1.02, 1.03, 1.04, 1.05] {
+    for limit in [1.010, 1.0125, 1.015, 1.0165] {
         let ok = |iy: usize| k1[iy].iter().all(|&k| k.is_finite() && k <= limit);
         let n = (0..torques.len()).take_while(|&iy| ok(iy)).count();
         let text = if n == 0 {
@@ -164,13 +164,24 @@ fn pile_press_findings(r: &StudyResults) {
 /// the flow's ramp-in and the basket load.
 fn boom_lift_findings(r: &StudyResults) {
     let (ramp, load) = ("scenario.flow_ramp_in", "load.mass");
-    let Some((ramps, loads, peak)) = table(r, ramp, load, "front_fy_max") else {
+    let Some(Cells {
+        x: ramps,
+        y: loads,
+        z: peak,
+    }) = table(r, ramp, load, "front_fy_max")
+    else {
         return;
     };
-    let Some((_, _, factor)) = table(r, ramp, load, "front_fy_dynamic_factor") else {
+    let Some(Cells {
+        x: _,
+        y: _,
+        z: factor,
+    }) = table(r, ramp, load, "front_fy_dynamic_factor")
+    else {
         return;
     };
-    let Some((_, _, amp)) = table(r, ramp, load, "front_fy_start_amplitude") else {
+    let Some(Cells { x: _, y: _, z: amp }) = table(r, ramp, load, "front_fy_start_amplitude")
+    else {
         return;
     };
     println!("\nFront-wheel peak reaction [N] / peak ÷ static [-] / start-up amplitude [N]:");

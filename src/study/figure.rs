@@ -100,6 +100,20 @@ fn viridis(u: f64) -> RGBColor {
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
+/// Five significant digits, no trailing zeros: axis and legend labels.
+fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = (4 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
 /// Cell edges: midpoints between the values, the outer cells as wide as their neighbours.
 fn edges(v: &[f64]) -> Vec<f64> {
     if v.len() == 1 {
@@ -146,7 +160,7 @@ pub fn heat_map(
     let (ex, ey) = (edges(&c.x), edges(&c.y));
     let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
-    let (main, bar) = root.split_horizontally(760);
+    let (main, bar) = root.split_horizontally(740);
     let mut chart = ChartBuilder::on(&main)
         .caption(title, ("sans-serif", 20))
         .margin(10)
@@ -182,7 +196,7 @@ pub fn heat_map(
         .margin_top(40)
         .margin_bottom(55)
         .margin_right(10)
-        .y_label_area_size(70)
+        .y_label_area_size(85)
         .caption(z_label, ("sans-serif", 14))
         .build_cartesian_2d(0.0..1.0, z0..z1)
         .map_err(|e| err(&e))?;
@@ -190,6 +204,8 @@ pub fn heat_map(
         .configure_mesh()
         .disable_mesh()
         .disable_x_axis()
+        .y_label_style(("sans-serif", 13))
+        .y_label_formatter(&|v| short(*v))
         .draw()
         .map_err(|e| err(&e))?;
     let steps = 100;
@@ -245,7 +261,7 @@ pub fn draw(results: &StudyResults, fig: &FigureSpec, path: &Path) -> Result<(),
             };
             let names: Vec<String> = picks
                 .iter()
-                .map(|&i| format!("{} = {}", fig.y, super::output::format_f64(c.y[i])))
+                .map(|&i| format!("{} = {}", label(&fig.y), short(c.y[i])))
                 .collect();
             let curves: Vec<crate::plot::Curve<'_>> = picks
                 .iter()

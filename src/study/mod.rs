@@ -235,24 +235,28 @@ impl StudyResults {
                 .all(|(a, b)| a.same_bits(b))
     }
 
-    /// A one-line summary: cases, failures, wall time, rate.
+    /// A one-line summary: cases, failures, wall time, rate (without the timing for results
+    /// read from files, which have none).
     pub fn summary_line(&self) -> String {
-        let t = self.timing.wall.as_secs_f64();
-        format!(
-            "{} cases ({} of {} in shard {}), {} failed, {:.2} s wall on {} thread{}, {:.1} cases/s, \
-             case time {:.2} s (parallel efficiency {:.0} %)",
-            self.rows.len(),
+        let head = format!(
+            "{} of {} cases (shard {}), {} failed",
             self.rows.len(),
             self.total_cases,
             self.shard,
-            self.failures(),
-            t,
+            self.failures()
+        );
+        let t = self.timing.wall.as_secs_f64();
+        if self.timing.threads == 0 || t <= 0.0 {
+            return head;
+        }
+        let busy = self.timing.case_time.as_secs_f64();
+        format!(
+            "{head}, {t:.2} s wall on {} thread{}, {:.1} cases/s, case time {busy:.2} s \
+             ({:.2} threads busy on average)",
             self.timing.threads,
             if self.timing.threads == 1 { "" } else { "s" },
-            self.rows.len() as f64 / t.max(1e-9),
-            self.timing.case_time.as_secs_f64(),
-            100.0 * self.timing.case_time.as_secs_f64()
-                / (t * self.timing.threads as f64).max(1e-9),
+            self.rows.len() as f64 / t,
+            busy / t,
         )
     }
 }
