@@ -11,7 +11,7 @@
 //!   step to 0.0009 m³/s at t = 0 (no ramp-in parameter exists), so a ramp-in time τ > 0
 //!   replaces its first breakpoint by a linear ramp from 0 at t = 0 to the same flow at t = τ
 //!   (τ = 0 keeps the step); the outputs are the front wheels' vertical reaction (peak, static,
-//!   their ratio, start-up amplitude) from [`scenario::run`](crate::models::boom_lift::scenario::run).
+//!   their ratio, start-up amplitude) from [`scenario::run`].
 
 use super::spec::{with_overrides, StudySpec};
 use super::{output, Case, CaseError, Column, Progress, Runner, Shard, StudyResults};

@@ -39,7 +39,7 @@
 //! })?;
 //! assert_eq!(results.rows.len(), 12);
 //! assert_eq!(results.failures(), 3); // ω = 4 for the three amplitudes
-//! let x_max = results.output(0, 1).unwrap(); // case 1: A = 1, ω = 2
+//! let x_max = results.output(1, 0).unwrap(); // case 1 (A = 1, ω = 2), output 0
 //! assert!((x_max - 1.0).abs() < 1e-6); // sin reaches 1 at t = π/4 < 1
 //! # Ok::<(), lagrangian::Error>(())
 //! ```
