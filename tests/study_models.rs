@@ -159,3 +159,59 @@ fn boom_lift_ramp_in_and_load_are_the_hand_built_model() {
     assert!(got[2] > 1.0);
     assert!(got[3] < r.rows[1].outcome.as_ref().unwrap()[3]);
 }
+
+#[test]
+fn study_files_and_array_keys() {
+    use lagrangian::study::spec::{with_overrides, StudySpec};
+    let base = BoomLiftParams::jlg_660sj();
+    let p = with_overrides(&base, [("cylinder.base_pin[1]", 1.2), ("load.mass", 100.0)]).unwrap();
+    assert_eq!((p.cylinder.base_pin[1], p.load.mass), (1.2, 100.0));
+    assert_eq!(p.cylinder.base_pin[0], base.cylinder.base_pin[0]);
+    let e = with_overrides(&base, [("cylinder.base_pin[2]", 1.0)]).unwrap_err();
+    assert!(e.to_string().contains("has 2 elements"), "{e}");
+    let e = with_overrides(&base, [("scenario.flow", 1.0)]).unwrap_err();
+    assert!(e.to_string().contains("not a number"), "{e}");
+    // The study files of docs/studies parse into 20 × 20 grids; inconsistent files are refused.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/studies");
+    for name in ["pile_press.toml", "boom_lift.toml"] {
+        let s = StudySpec::read(&dir.join(name)).unwrap();
+        assert_eq!(s.design.len(), 400, "{name}");
+    }
+    let here = std::path::Path::new(".");
+    let head = "name = \"x\"\nmodel = \"pile_press\"\n";
+    let axis = "[[parameter]]\nkey = \"params.m4\"\nfrom = 1.0\nto = 2.0\n";
+    for (body, want) in [
+        (
+            format!("{head}seed = 1\n{axis}count = 3\n"),
+            "`seed` and `cases` are for",
+        ),
+        (
+            format!("{head}sampling = \"latin_hypercube\"\n{axis}"),
+            "needs `seed` and `cases`",
+        ),
+        (
+            format!("{head}{axis}"),
+            "needs either `values` or `from`, `to` and `count`",
+        ),
+        (
+            format!("{head}sampling = \"sobol\"\n{axis}"),
+            "sampling `sobol`",
+        ),
+        (
+            format!("name = \"a b\"\nmodel = \"pile_press\"\n{axis}count = 2\n"),
+            "name `a b`",
+        ),
+    ] {
+        let e = StudySpec::parse(&body, "test", here)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(want), "{body}: {e}");
+    }
+    let s = StudySpec::parse(
+        &format!("{head}sampling = \"monte_carlo\"\nseed = 5\ncases = 7\n{axis}"),
+        "test",
+        here,
+    )
+    .unwrap();
+    assert_eq!(s.design.len(), 7);
+}

@@ -99,12 +99,11 @@ impl Column {
         if self.name.trim().is_empty() {
             return Err(bad("is empty; give every parameter and output a name"));
         }
-        if self.name.contains(['[', ']', '\n', '\r']) || self.unit.contains(['[', ']', '\n', '\r'])
-        {
-            return Err(bad(
-                "or its unit holds `[`, `]` or a line break, which the header `name [unit]` \
-                 cannot carry",
-            ));
+        // Commas and quotes are quoted by the CSV writer; a line break would make a header
+        // that spreadsheet tools split. Brackets are fine (`cylinder.base_pin[1]`): the header
+        // is compared whole, never parsed.
+        if self.name.contains(['\n', '\r']) || self.unit.contains(['\n', '\r']) {
+            return Err(bad("or its unit holds a line break"));
         }
         if RESERVED.contains(&self.name.as_str()) {
             return Err(bad(

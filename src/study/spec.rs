@@ -208,6 +208,19 @@ impl StudySpec {
                 f.name
             )));
         }
+        let random = matches!(f.sampling.as_str(), "latin_hypercube" | "monte_carlo");
+        if !random && (f.seed.is_some() || f.cases.is_some()) {
+            return Err(bad(format!(
+                "`seed` and `cases` are for latin_hypercube and monte_carlo, not sampling = \"{}\"",
+                f.sampling
+            )));
+        }
+        if f.sampling != "list" && f.rows.is_some() {
+            return Err(bad(format!(
+                "`rows` is for sampling = \"list\", not \"{}\"",
+                f.sampling
+            )));
+        }
         let column = |p: &FileParameter| Column::new(p.key.clone(), p.unit.clone());
         let range = |p: &FileParameter| match (p.from, p.to) {
             (Some(a), Some(b)) => Ok(Range::new(column(p), a, b)),
