@@ -5,6 +5,7 @@ use nalgebra::SMatrix;
 
 /// A tolerance: one value for every component, or one per component.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) enum Tolerance {
     Scalar(f64),
     PerComponent(Vec<f64>),
@@ -61,6 +62,7 @@ impl Tolerance {
 /// assert!(bad.unwrap_err().to_string().contains("rtol"));
 /// ```
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
 pub struct Options {
     pub(crate) rtol: Tolerance,
     pub(crate) atol: Tolerance,

@@ -15,6 +15,7 @@ pub const MAX_INTERIOR_CHECKS: usize = 64;
 
 /// Which sign changes of an event function count.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
 pub enum Direction {
     /// From negative to zero or positive.
     Rising,

@@ -10,6 +10,7 @@ use std::fmt;
 /// `dopri5.f`. For DOPRI5 this is Shampine's 4th-order dense output; with `c4 = 0` it is the
 /// cubic Hermite interpolant through both ends and their derivatives (used by RK4).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct Segment<const R: usize, const C: usize> {
     pub(crate) t0: f64,
     pub(crate) h: f64,
@@ -49,6 +50,7 @@ impl<const R: usize, const C: usize> Segment<R, C> {
 
 /// Counters of a run, and the stiffness diagnosis of [`Dopri5`](super::Dopri5).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
 pub struct Stats {
     /// Evaluations of the right-hand side (including those of the initial-step choice and, for
     /// [`Rodas4`](super::Rodas4), those of finite-difference Jacobians).
@@ -87,6 +89,7 @@ pub struct Stats {
 
 /// Why a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
 pub enum StopReason {
     /// `t_end` was reached.
     Finished,
@@ -98,6 +101,7 @@ pub enum StopReason {
 
 /// A located event.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
 pub struct EventHit<const R: usize, const C: usize> {
     /// Index of the event in the problem (order of `with_event` calls, from 0).
     pub index: usize,
@@ -115,6 +119,7 @@ pub struct EventHit<const R: usize, const C: usize> {
 /// `steps_t`/`steps_x` as well. The dense interpolant ([`dense`](Self::dense)) answers over the
 /// integrated span if the problem asked for it ([`Problem::dense_output`](super::Problem::dense_output)).
 #[derive(Debug, Clone)]
+#[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
 pub struct Solution<const R: usize, const C: usize> {
     /// Times: the output times, or the accepted steps (see the type's documentation).
     pub t: Vec<f64>,
