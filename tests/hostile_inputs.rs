@@ -202,7 +202,8 @@ fn problem_refuses_bad_spans() {
         assert_refused(Problem::new(0.0, x0, v), "t_end");
     }
     assert_refused(Problem::new(0.0, x0, 0.0), "t_end");
-    assert_refused(Problem::new(0.0, x0, -1.0), "t_end");
+    // t_end < t0 is a backward run (it was refused before backward integration existed).
+    assert!(Problem::new(0.0, x0, -1.0).is_ok_and(|p| p.is_backward()));
     // A span too short to be represented: t_end rounds to t0.
     assert_refused(Problem::new(1e17, x0, 1e17 + 1.0), "t_end");
 }
@@ -637,9 +638,11 @@ proptest! {
         outs in prop::collection::vec(hostile_f64(), 0..6),
     ) {
         if let Ok(p) = Problem::new(t0, SVector::from(x0), t_end) {
-            prop_assert!(t0.is_finite() && t_end > t0 && x0.iter().all(|v| v.is_finite()));
+            // t_end < t0 is a backward run.
+            prop_assert!(t0.is_finite() && t_end != t0 && x0.iter().all(|v| v.is_finite()));
+            let (lo, hi) = (t0.min(t_end), t0.max(t_end));
             if let Ok(p) = p.with_stop_times(&stops) {
-                prop_assert!(p.stop_times().iter().all(|&s| s > t0 && s < t_end));
+                prop_assert!(p.stop_times().iter().all(|&s| s > lo && s < hi));
                 let _ = p.with_output_times(&outs);
             }
         }

@@ -350,7 +350,8 @@ fn problems_that_make_no_sense_are_refused() {
         (0.0, f64::NAN, "t_end"),
         (0.0, f64::INFINITY, "t_end"),
         (0.0, 0.0, "t_end"),
-        (1.0, 0.0, "t_end"),
+        // (1.0, 0.0) is a backward run now (tests/integrate_lagrangian_route.rs).
+        (1.0, 1.0, "t_end"),
     ];
     for (t0, t1, name) in bad_span {
         let e = Problem::new(t0, x0, t1).unwrap_err();

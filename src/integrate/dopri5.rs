@@ -1,6 +1,7 @@
 //! Dormand–Prince 5(4) as in Hairer's `dopri5.f` (Hairer, Nørsett & Wanner, *Solving Ordinary
 //! Differential Equations I*, 2nd ed., Springer 1993, section II.5 and appendix).
 
+use super::backward::{self, Reversed};
 use super::driver::{all_finite, check_for_problem, eval, eval_finite, fixed_grid_next, Run};
 use super::options::Options;
 use super::problem::Problem;
@@ -517,6 +518,20 @@ impl Dopri5 {
 
 impl Solver for Dopri5 {
     fn solve<S: OdeSystem<R, C> + ?Sized, const R: usize, const C: usize>(
+        &self,
+        system: &S,
+        problem: &Problem<'_, R, C>,
+    ) -> Result<Solution<R, C>, Failure<R, C>> {
+        if problem.is_backward() {
+            return backward::solve(problem, |p| self.solve_forward(&Reversed(system), p));
+        }
+        self.solve_forward(system, problem)
+    }
+}
+
+impl Dopri5 {
+    /// [`Solver::solve`] for a forward problem.
+    fn solve_forward<S: OdeSystem<R, C> + ?Sized, const R: usize, const C: usize>(
         &self,
         system: &S,
         problem: &Problem<'_, R, C>,

@@ -134,6 +134,8 @@ pub(crate) struct Run<'p, 'a, const R: usize, const C: usize> {
     /// Scratch for the events located in one step (capacity = number of events, so pushing
     /// never allocates).
     hits: Vec<(f64, usize)>,
+    /// Crossings of each event so far, for [`Event::terminal_after`](super::Event::terminal_after).
+    counts: Vec<usize>,
 }
 
 impl<'p, 'a, const R: usize, const C: usize> Run<'p, 'a, R, C> {
@@ -151,7 +153,20 @@ impl<'p, 'a, const R: usize, const C: usize> Run<'p, 'a, R, C> {
             zero_since_t0: Vec::with_capacity(problem.events.len()),
             // One crossing per checked sub-interval at most, so pushing never reallocates.
             hits: Vec::with_capacity(problem.events.iter().map(|e| e.interior + 1).sum()),
+            counts: vec![0; problem.events.len()],
         };
+        if let Some((i, _)) = problem
+            .events
+            .iter()
+            .enumerate()
+            .find(|(_, e)| e.terminal && e.after == 0)
+        {
+            return Err(run.fail(Error::invalid_option(
+                "terminal_after",
+                0.0,
+                format!("a crossing count ≥ 1 for event {i} (1 stops at the first crossing)"),
+            )));
+        }
         run.record_point(t0, &x0, None);
         for (i, ev) in problem.events.iter().enumerate() {
             let g = (ev.g)(t0, &x0);
@@ -159,7 +174,7 @@ impl<'p, 'a, const R: usize, const C: usize> Run<'p, 'a, R, C> {
                 return Err(run.fail(event_nonfinite(t0, i)));
             }
             run.g_prev.push(g);
-            run.zero_since_t0.push(g == 0.0);
+            run.zero_since_t0.push(g == 0.0 && !problem.quiet_start);
         }
         Ok(run)
     }
@@ -239,7 +254,9 @@ impl<'p, 'a, const R: usize, const C: usize> Run<'p, 'a, R, C> {
                         } else {
                             brent(g_at, ta, tb, ga, gb, EVENT_T_TOL)?
                         };
-                        self.hits.push((tr, i));
+                        if !(p.quiet_start && tr - p.t0 <= quiet_window(p.t0)) {
+                            self.hits.push((tr, i));
+                        }
                     }
                 }
                 (ta, ga) = (tb, gb);
@@ -247,14 +264,24 @@ impl<'p, 'a, const R: usize, const C: usize> Run<'p, 'a, R, C> {
             self.g_prev[i] = g1;
         }
 
-        // Events in time order (index breaks ties); the first terminal one ends the run.
+        // Events in time order (index breaks ties); the first terminal one that reaches its
+        // count ends the run (the counts of later hits no longer matter then).
         self.hits
             .sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let terminal = self
-            .hits
-            .iter()
-            .find(|(_, i)| events.get(*i).is_some_and(|e| e.terminal))
-            .copied();
+        let mut terminal = None;
+        for &(t, i) in &self.hits {
+            let Some(count) = self.counts.get_mut(i) else {
+                continue;
+            };
+            *count += 1;
+            if events
+                .get(i)
+                .is_some_and(|e| e.terminal && *count >= e.after)
+            {
+                terminal = Some((t, i));
+                break;
+            }
+        }
         let t_stop = terminal.map_or(t1, |(t, _)| t);
         for &(t, index) in &self.hits {
             if t > t_stop {
@@ -320,6 +347,12 @@ impl<'p, 'a, const R: usize, const C: usize> Run<'p, 'a, R, C> {
             partial: Box::new(self.sol),
         }
     }
+}
+
+/// How long after the start of a restarted run a crossing is taken for the one that caused the
+/// restart: twice the event-location tolerance.
+fn quiet_window(t0: f64) -> f64 {
+    2.0 * (EVENT_T_TOL + 4.0 * f64::EPSILON * t0.abs())
 }
 
 fn event_nonfinite(t: f64, i: usize) -> Error {

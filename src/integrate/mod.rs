@@ -90,8 +90,10 @@
 //!
 //! [`docs/integrators.md`]: https://github.com/lagrangian-rs/lagrangian/blob/main/docs/integrators.md
 
+mod backward;
 mod dopri5;
 mod driver;
+mod lagrangian_problem;
 mod options;
 mod problem;
 mod rk4;
@@ -99,11 +101,12 @@ mod rodas;
 mod solution;
 
 pub use dopri5::Dopri5;
+pub use lagrangian_problem::{LagrangianEvent, LagrangianProblem, Resume, DEFAULT_MAX_RESTARTS};
 pub use options::Options;
 pub use problem::{Direction, Event, Problem, MAX_INTERIOR_CHECKS};
 pub use rk4::Rk4;
 pub use rodas::{FiniteDifferenceJacobian, OdeJacobian, Rodas4};
-pub use solution::{EventHit, Failure, Solution, Stats, StopReason};
+pub use solution::{EventHit, Failure, Restart, Solution, Stats, StopReason};
 
 use crate::error::Short;
 use crate::{Dynamics, Error, Lagrangian};
@@ -298,8 +301,59 @@ pub trait Solver {
         self.solve(system, problem)
     }
 
+    /// Simulates a [`Lagrangian`] over a [`LagrangianProblem`]: output times, stop times,
+    /// events over `(t, q, q̇)` (terminal at the `n`-th crossing, or with an action that changes
+    /// the state and restarts the run), integrals along the run, forward or backward in time.
+    /// Runs on [`solve_second_order`](Self::solve_second_order), so [`Rodas4`] keeps the
+    /// model's exact Jacobian.
+    ///
+    /// ```
+    /// use lagrangian::integrate::{Direction, Dopri5, LagrangianEvent, LagrangianProblem, Options, Resume, Solver};
+    /// use lagrangian::{DualScalar, Lagrangian};
+    /// use nalgebra::{vector, SVector};
+    ///
+    /// /// A ball of unit mass at height q under gravity.
+    /// struct Ball;
+    /// impl Lagrangian<1> for Ball {
+    ///     fn kinetic_energy<D: DualScalar>(&self, _t: D, _q: &SVector<D, 1>, v: &SVector<D, 1>) -> D {
+    ///         v[0] * v[0] * 0.5
+    ///     }
+    ///     fn potential_energy<D: DualScalar>(&self, _t: D, q: &SVector<D, 1>) -> D {
+    ///         q[0] * 9.81
+    ///     }
+    /// }
+    /// let e = 0.5; // restitution
+    /// let floor = LagrangianEvent::new(|_t, q, _qd| q[0])
+    ///     .direction(Direction::Falling)
+    ///     .on_event(move |_t, _q, qd| {
+    ///         qd[0] *= -e;
+    ///         Resume::Continue
+    ///     });
+    /// let problem = LagrangianProblem::new(0.0, vector![1.0], vector![0.0], 1.0)?.with_event(floor);
+    /// let sol = Dopri5::new(Options::default().rtol(1e-10).atol(1e-12))?.simulate(&Ball, &problem)?;
+    /// // Dropped from 1 m: the first impact at √(2/g), the second one 2·e·√(2/g) later.
+    /// let t1 = (2.0 / 9.81_f64).sqrt();
+    /// assert!((sol.restarts[0].t - t1).abs() < 1e-9);
+    /// assert!((sol.restarts[1].t - (t1 + 2.0 * e * t1)).abs() < 1e-9);
+    /// assert!((sol.restarts[0].after[(0, 1)] - e * 9.81 * t1).abs() < 1e-8);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
+    /// # Errors
+    /// A [`Failure`] with the trajectory up to it (restarts and integrals included): the
+    /// errors of [`solve`](Self::solve), a non-finite state set by an action or a non-finite
+    /// integrand ([`Error::NonFinite`]), more restarts than
+    /// [`LagrangianProblem::max_restarts`] or a `terminal_after(0)` ([`Error::InvalidOption`]).
+    fn simulate<L: Lagrangian<N> + ?Sized, const N: usize>(
+        &self,
+        model: &L,
+        problem: &LagrangianProblem<'_, N>,
+    ) -> Result<Solution<N, 2>, Failure<N, 2>> {
+        lagrangian_problem::simulate(self, model, problem)
+    }
+
     /// Integrates a [`Lagrangian`] from `(q0, q̇0)` at `t0` to `t_end`, with no stop times,
-    /// output times or events (use [`SecondOrder`] and a [`Problem`] for those). It returns
+    /// output times or events (use [`simulate`](Self::simulate) for those). It returns
     /// everything: every accepted step and the dense output between them (as
     /// DifferentialEquations.jl does when no output times are given).
     ///

@@ -67,6 +67,8 @@ pub struct Options {
     pub(crate) rtol: Tolerance,
     pub(crate) atol: Tolerance,
     pub(crate) max_steps: usize,
+    /// JSON has no infinity: the default (no limit) is written as `null`.
+    #[cfg_attr(feature = "io", serde(with = "infinite_as_null"))]
     pub(crate) max_step: f64,
     pub(crate) initial_step: Option<f64>,
     pub(crate) fixed_step: Option<f64>,
@@ -293,5 +295,19 @@ impl Options {
             ));
         }
         Ok(())
+    }
+}
+
+/// `f64::INFINITY` as `null` (JSON has no infinity), any other value as itself.
+#[cfg(feature = "io")]
+mod infinite_as_null {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub(super) fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        (if v.is_infinite() { None } else { Some(*v) }).serialize(s)
+    }
+
+    pub(super) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
     }
 }

@@ -63,6 +63,8 @@ pub struct Event<'a, const R: usize, const C: usize> {
     pub(crate) g: Box<EventFn<'a, R, C>>,
     pub(crate) direction: Direction,
     pub(crate) terminal: bool,
+    /// The crossing (counted from 1) at which a terminal event ends the run.
+    pub(crate) after: usize,
     pub(crate) interior: usize,
 }
 
@@ -73,6 +75,7 @@ impl<'a, const R: usize, const C: usize> Event<'a, R, C> {
             g: Box::new(g),
             direction: Direction::Both,
             terminal: false,
+            after: 1,
             interior: 0,
         }
     }
@@ -92,9 +95,39 @@ impl<'a, const R: usize, const C: usize> Event<'a, R, C> {
         self
     }
 
-    /// Whether the run ends at the event (default `false`: only recorded).
+    /// Whether the run ends at the event (default `false`: only recorded). `terminal(true)`
+    /// ends it at the first crossing, as [`terminal_after(1)`](Self::terminal_after).
     pub fn terminal(mut self, terminal: bool) -> Self {
         self.terminal = terminal;
+        self.after = 1;
+        self
+    }
+
+    /// Ends the run at the `n`-th crossing (in the event's [`Direction`], counted from 1 along
+    /// the run), as SciPy's `terminal=n`; the crossings before it are recorded only. A count of
+    /// 0 is refused when the run starts ([`Error::InvalidOption`] named `terminal_after`).
+    ///
+    /// ```
+    /// use lagrangian::integrate::{Dopri5, Event, Options, Problem, Solver, StopReason};
+    /// use lagrangian::Error;
+    /// use nalgebra::{vector, SVector};
+    /// # struct Osc;
+    /// # impl lagrangian::integrate::OdeSystem<2> for Osc {
+    /// #     fn rhs(&self, _t: f64, x: &SVector<f64, 2>) -> Result<SVector<f64, 2>, Error> {
+    /// #         Ok(vector![x[1], -x[0]])
+    /// #     }
+    /// # }
+    /// // x = cos t: the third zero is at t = 5π/2.
+    /// let p = Problem::new(0.0, vector![1.0, 0.0], 100.0)?
+    ///     .with_event(Event::new(|_t, x: &SVector<f64, 2>| x[0]).terminal_after(3));
+    /// let sol = Dopri5::new(Options::default().rtol(1e-10).atol(1e-12))?.solve(&Osc, &p)?;
+    /// assert_eq!((sol.stop, sol.events.len()), (StopReason::Event(0), 3));
+    /// assert!((sol.events[2].t - 2.5 * std::f64::consts::PI).abs() < 1e-8);
+    /// # Ok::<(), lagrangian::Error>(())
+    /// ```
+    pub fn terminal_after(mut self, n: usize) -> Self {
+        self.terminal = true;
+        self.after = n;
         self
     }
 }
@@ -104,6 +137,7 @@ impl<const R: usize, const C: usize> fmt::Debug for Event<'_, R, C> {
         f.debug_struct("Event")
             .field("direction", &self.direction)
             .field("terminal", &self.terminal)
+            .field("terminal_after", &self.after)
             .field("interior_checks", &self.interior)
             .finish_non_exhaustive()
     }
@@ -112,8 +146,14 @@ impl<const R: usize, const C: usize> fmt::Debug for Event<'_, R, C> {
 /// The shortest span `Problem::new` accepts, in units of `ε·max(|t0|, |t_end|)`.
 const MIN_SPAN_ULPS: f64 = 1000.0;
 
-/// What to integrate: the span `[t0, t_end]`, the initial state, and optionally stop times,
-/// output times and events.
+/// What to integrate: the span from `t0` to `t_end`, the initial state, and optionally stop
+/// times, output times and events.
+///
+/// `t_end < t0` integrates backward in time (every [`Solver`](super::Solver) does it, by
+/// integrating `s = −t` forward): stop times and output times are then kept in the order the
+/// run meets them (decreasing), and an event's [`Direction`] is the sign change along the run
+/// (a [`Rising`](Direction::Rising) event fires where `g` goes from negative to positive as `t`
+/// decreases).
 ///
 /// ```
 /// use lagrangian::integrate::{Event, Problem};
@@ -138,26 +178,30 @@ pub struct Problem<'a, const R: usize, const C: usize> {
     pub(crate) record_steps: bool,
     pub(crate) dense_output: bool,
     pub(crate) events: Vec<Event<'a, R, C>>,
+    /// A run that restarts at an event: crossings within the event-location tolerance of `t0`
+    /// are the one that caused the restart (the located root is within that tolerance of the
+    /// true one, so `g` of the restarted state may have either sign) and are not reported.
+    pub(crate) quiet_start: bool,
 }
 
 impl<'a, const R: usize, const C: usize> Problem<'a, R, C> {
-    /// Integrate from `(t0, x0)` to `t_end`.
+    /// Integrate from `(t0, x0)` to `t_end`; backward in time if `t_end < t0`.
     ///
     /// # Errors
-    /// [`Error::InvalidOption`] if `t0` or `t_end` is not finite or `t_end ≤ t0` (only forward
-    /// integration is supported), or the span is shorter than `1000·ε·max(|t0|, |t_end|)` (e.g.
-    /// `[1e15, 1e15 + 0.5]`: doubles there are 0.125 apart, too coarse for any step of an
-    /// adaptive method); [`Error::NonFinite`] if `x0` has a NaN or infinite entry.
+    /// [`Error::InvalidOption`] if `t0` or `t_end` is not finite or `t_end = t0`, or the span is
+    /// shorter than `1000·ε·max(|t0|, |t_end|)` (e.g. `[1e15, 1e15 + 0.5]`: doubles there are
+    /// 0.125 apart, too coarse for any step of an adaptive method); [`Error::NonFinite`] if `x0`
+    /// has a NaN or infinite entry.
     pub fn new(t0: f64, x0: SMatrix<f64, R, C>, t_end: f64) -> Result<Self, Error> {
         if !t0.is_finite() {
             return Err(Error::invalid_option("t0", t0, "a finite start time"));
         }
-        if !t_end.is_finite() || t_end <= t0 {
+        if !t_end.is_finite() || t_end == t0 {
             return Err(Error::invalid_option(
                 "t_end",
                 t_end,
                 format!(
-                    "a finite end time > t0 = {} (only forward integration is supported)",
+                    "a finite end time ≠ t0 = {} (> t0 forward, < t0 backward)",
                     Short(t0)
                 ),
             ));
@@ -166,12 +210,12 @@ impl<'a, const R: usize, const C: usize> Problem<'a, R, C> {
         // advance t (dopri5.f's underflow test), so ask for room for 100 of them.
         let t_max = t0.abs().max(t_end.abs());
         let min_span = MIN_SPAN_ULPS * f64::EPSILON * t_max;
-        if t_end - t0 < min_span {
+        if (t_end - t0).abs() < min_span {
             return Err(Error::invalid_option(
                 "t_end",
                 t_end,
                 format!(
-                    "an end time ≥ t0 + {} s: at |t| = {} neighbouring doubles are {} s apart, \
+                    "an end time at least {} s from t0: at |t| = {} neighbouring doubles are {} s apart, \
                      too coarse for steps within the span (shift the time origin, e.g. to t0 = 0)",
                     Short(min_span),
                     Short(t_max),
@@ -194,6 +238,7 @@ impl<'a, const R: usize, const C: usize> Problem<'a, R, C> {
             record_steps: false,
             dense_output: false,
             events: Vec::new(),
+            quiet_start: false,
         })
     }
 
@@ -203,8 +248,9 @@ impl<'a, const R: usize, const C: usize> Problem<'a, R, C> {
     /// from the right limit: evaluations are at the adjacent floating-point numbers), and
     /// restarts with a fresh first stage and a fresh initial step.
     ///
-    /// Times outside the open interval `(t0, t_end)` are ignored; the rest are sorted and
-    /// duplicates merged. Replaces earlier stop times.
+    /// Times outside the open interval between `t0` and `t_end` are ignored; the rest are
+    /// sorted in the order the run meets them (decreasing for a backward run) and duplicates
+    /// merged. Replaces earlier stop times.
     ///
     /// # Errors
     /// [`Error::InvalidOption`] if a time is NaN or infinite.
@@ -216,13 +262,17 @@ impl<'a, const R: usize, const C: usize> Problem<'a, R, C> {
                 "finite times (those outside (t0, t_end) are ignored)",
             ));
         }
+        let (lo, hi) = self.bounds();
         let mut s: Vec<f64> = times
             .iter()
             .copied()
-            .filter(|&t| t > self.t0 && t < self.t_end)
+            .filter(|&t| t > lo && t < hi)
             .collect();
         s.sort_by(f64::total_cmp);
         s.dedup();
+        if self.is_backward() {
+            s.reverse();
+        }
         self.stop_times = s;
         Ok(self)
     }
@@ -230,20 +280,24 @@ impl<'a, const R: usize, const C: usize> Problem<'a, R, C> {
     /// Times at which the solution is wanted. If given, [`Solution::t`](super::Solution::t) and
     /// [`Solution::x`](super::Solution::x) hold exactly these times (sorted), with the states
     /// interpolated by the dense output, instead of the accepted steps; see also
-    /// [`record_steps`](Self::record_steps). Replaces earlier output times.
+    /// [`record_steps`](Self::record_steps). Sorted in the order the run meets them
+    /// (decreasing for a backward run). Replaces earlier output times.
     ///
     /// # Errors
-    /// [`Error::InvalidOption`] if a time is not finite or lies outside `[t0, t_end]`.
+    /// [`Error::InvalidOption`] if a time is not finite or lies outside the span.
     pub fn with_output_times(mut self, times: &[f64]) -> Result<Self, Error> {
+        let (lo, hi) = self.bounds();
         if let Some(&bad) = times
             .iter()
-            .find(|&&t| !(t.is_finite() && t >= self.t0 && t <= self.t_end))
+            .find(|&&t| !(t.is_finite() && t >= lo && t <= hi))
         {
             return Err(Error::invalid_option(
                 "output_times",
                 bad,
                 format!(
-                    "finite times within [t0, t_end] = [{}, {}]",
+                    "finite times within the span [{}, {}] (t0 = {}, t_end = {})",
+                    Short(lo),
+                    Short(hi),
                     Short(self.t0),
                     Short(self.t_end)
                 ),
@@ -251,6 +305,9 @@ impl<'a, const R: usize, const C: usize> Problem<'a, R, C> {
         }
         let mut s = times.to_vec();
         s.sort_by(f64::total_cmp);
+        if self.is_backward() {
+            s.reverse();
+        }
         self.output_times = Some(s);
         Ok(self)
     }
@@ -290,17 +347,56 @@ impl<'a, const R: usize, const C: usize> Problem<'a, R, C> {
         self.t_end
     }
 
+    /// Whether the run goes backward in time (`t_end < t0`).
+    pub fn is_backward(&self) -> bool {
+        self.t_end < self.t0
+    }
+
+    /// `(min, max)` of `t0` and `t_end`.
+    fn bounds(&self) -> (f64, f64) {
+        (self.t0.min(self.t_end), self.t0.max(self.t_end))
+    }
+
+    /// The same problem in the time `s = −t`, which runs forward: the span, stop times and
+    /// output times negated (their order is kept: it is the run's order), the event functions
+    /// read at `t = −s`. The solvers integrate a backward problem as this one, with the
+    /// right-hand side `−f(−s, x)`.
+    pub(crate) fn time_reversed(&self) -> Problem<'_, R, C> {
+        let neg = |v: &[f64]| v.iter().map(|t| -t).collect::<Vec<f64>>();
+        Problem {
+            t0: -self.t0,
+            x0: self.x0,
+            t_end: -self.t_end,
+            stop_times: neg(&self.stop_times),
+            output_times: self.output_times.as_deref().map(neg),
+            record_steps: self.record_steps,
+            dense_output: self.dense_output,
+            events: self
+                .events
+                .iter()
+                .map(|ev| Event {
+                    g: Box::new(move |s: f64, x: &SMatrix<f64, R, C>| (ev.g)(-s, x)),
+                    direction: ev.direction,
+                    terminal: ev.terminal,
+                    after: ev.after,
+                    interior: ev.interior,
+                })
+                .collect(),
+            quiet_start: self.quiet_start,
+        }
+    }
+
     /// Initial state.
     pub fn x0(&self) -> &SMatrix<f64, R, C> {
         &self.x0
     }
 
-    /// The stop times in effect (sorted, inside `(t0, t_end)`).
+    /// The stop times in effect (inside the span, in the run's order).
     pub fn stop_times(&self) -> &[f64] {
         &self.stop_times
     }
 
-    /// The output times, if any (sorted).
+    /// The output times, if any (in the run's order).
     pub fn output_times(&self) -> Option<&[f64]> {
         self.output_times.as_deref()
     }

@@ -1,5 +1,6 @@
 //! The classical fixed-step Runge–Kutta method of order 4.
 
+use super::backward::{self, Reversed};
 use super::driver::{check_fixed_step, eval_finite, fixed_grid_next, Run};
 use super::problem::Problem;
 use super::solution::{Failure, Segment, Solution, StopReason};
@@ -129,6 +130,20 @@ impl Rk4 {
 
 impl Solver for Rk4 {
     fn solve<S: OdeSystem<R, C> + ?Sized, const R: usize, const C: usize>(
+        &self,
+        system: &S,
+        problem: &Problem<'_, R, C>,
+    ) -> Result<Solution<R, C>, Failure<R, C>> {
+        if problem.is_backward() {
+            return backward::solve(problem, |p| self.solve_forward(&Reversed(system), p));
+        }
+        self.solve_forward(system, problem)
+    }
+}
+
+impl Rk4 {
+    /// [`Solver::solve`] for a forward problem.
+    fn solve_forward<S: OdeSystem<R, C> + ?Sized, const R: usize, const C: usize>(
         &self,
         system: &S,
         problem: &Problem<'_, R, C>,

@@ -8,6 +8,7 @@
 //!
 //! [`docs/integrators.md`]: https://github.com/lagrangian-rs/lagrangian/blob/main/docs/integrators.md
 
+use super::backward::{self, negate_times};
 use super::driver::{all_finite, check_for_problem, fixed_grid_next, Run};
 use super::options::Options;
 use super::problem::Problem;
@@ -301,6 +302,8 @@ trait StepJacobian<const R: usize, const C: usize> {
     fn factor(&self, h: f64) -> Option<Self::Factored>;
     /// `E⁻¹·rhs`.
     fn solve(factored: &Self::Factored, rhs: SMatrix<f64, R, C>) -> SMatrix<f64, R, C>;
+    /// `−J`, the Jacobian of `−f` (a backward run's right-hand side in `s = −t`).
+    fn negated(self) -> Self;
 }
 
 /// A dense `R × R` Jacobian acting on each column of the state (only `C = 1` reaches a run).
@@ -318,6 +321,9 @@ impl<const R: usize, const C: usize> StepJacobian<R, C> for SMatrix<f64, R, R> {
     fn solve(factored: &StageMatrix<R>, rhs: SMatrix<f64, R, C>) -> SMatrix<f64, R, C> {
         factored.solve(rhs)
     }
+    fn negated(self) -> Self {
+        -self
+    }
 }
 
 /// The Jacobian of a second-order system `q̇ = v`, `v̇ = a(t, q, v)` with the state `[q | v]`
@@ -326,11 +332,17 @@ impl<const R: usize, const C: usize> StepJacobian<R, C> for SMatrix<f64, R, R> {
 /// `(αI − J_v − J_q/α)·w = r₂ + J_q·r₁/α`, `u = (r₁ + w)/α`, with `α = 1/(h·γ)`. (Solving for
 /// `u` first, `w = α·u − r₁`, cancels: at small `h` it loses `log₁₀(α)` digits of `w`; the
 /// unit test `second_order_reduction_equals_the_dense_solve` saw 5e-11 against 1e-15.)
+///
+/// With `sign = σ = −1` it is `−J` (a backward run integrates `−f` in `s = −t`):
+/// `J = σ·[[0, I], [J_q, J_v]]`, and the same reduction reads
+/// `(αI − σJ_v − J_q/α)·w = r₂ + σJ_q·r₁/α`, `u = (r₁ + σw)/α`.
 struct SecondOrderJacobian<const N: usize> {
     /// `J_q = ∂a/∂q`.
     wrt_q: SMatrix<f64, N, N>,
     /// `J_v = ∂a/∂v`.
     wrt_v: SMatrix<f64, N, N>,
+    /// `σ = ±1`, the sign of the whole Jacobian.
+    sign: f64,
 }
 
 /// The reduced iteration matrix `αI − J_v − J_q/α` factored, with `α` and `J_q` for the
@@ -339,6 +351,7 @@ struct SecondOrderFactored<const N: usize> {
     reduced: StageMatrix<N>,
     alpha: f64,
     wrt_q: SMatrix<f64, N, N>,
+    sign: f64,
 }
 
 impl<const N: usize> StepJacobian<N, 2> for SecondOrderJacobian<N> {
@@ -349,13 +362,13 @@ impl<const N: usize> StepJacobian<N, 2> for SecondOrderJacobian<N> {
     fn times(&self, v: &SMatrix<f64, N, 2>) -> SMatrix<f64, N, 2> {
         let (dq, dv) = (v.column(0), v.column(1));
         let mut out = SMatrix::<f64, N, 2>::zeros();
-        out.set_column(0, &dv);
-        out.set_column(1, &(self.wrt_q * dq + self.wrt_v * dv));
+        out.set_column(0, &(dv * self.sign));
+        out.set_column(1, &((self.wrt_q * dq + self.wrt_v * dv) * self.sign));
         out
     }
     fn factor(&self, h: f64) -> Option<SecondOrderFactored<N>> {
         let alpha = 1.0 / (h * GAMMA);
-        let mut a = -self.wrt_v - self.wrt_q / alpha;
+        let mut a = -self.wrt_v * self.sign - self.wrt_q / alpha;
         for i in 0..N {
             a[(i, i)] += alpha;
         }
@@ -363,16 +376,21 @@ impl<const N: usize> StepJacobian<N, 2> for SecondOrderJacobian<N> {
             reduced: StageMatrix::factor_matrix(a)?,
             alpha,
             wrt_q: self.wrt_q,
+            sign: self.sign,
         })
     }
     fn solve(f: &SecondOrderFactored<N>, rhs: SMatrix<f64, N, 2>) -> SMatrix<f64, N, 2> {
         let (r1, r2) = (rhs.column(0), rhs.column(1));
-        let w = f.reduced.solve(r2 + f.wrt_q * r1 / f.alpha);
-        let u = (r1 + w) / f.alpha;
+        let w = f.reduced.solve(r2 + f.wrt_q * r1 * (f.sign / f.alpha));
+        let u = (r1 + w * f.sign) / f.alpha;
         let mut out = SMatrix::<f64, N, 2>::zeros();
         out.set_column(0, &u);
         out.set_column(1, &w);
         out
+    }
+    fn negated(mut self) -> Self {
+        self.sign = -self.sign;
+        self
     }
 }
 
@@ -401,9 +419,37 @@ impl<L: Lagrangian<N> + ?Sized, const N: usize> Derivatives<N, 2> for Lagrange<'
             SecondOrderJacobian {
                 wrt_q: jac.wrt_q,
                 wrt_v: jac.wrt_qd,
+                sign: 1.0,
             },
             ft,
         ))
+    }
+}
+
+/// The derivatives of `−f(−s, x)`, a backward run in `s = −t`: `−J(−s, x)` and `+∂f/∂t(−s, x)`.
+struct ReversedDerivatives<'s, D>(&'s D);
+
+impl<D: Derivatives<R, C>, const R: usize, const C: usize> Derivatives<R, C>
+    for ReversedDerivatives<'_, D>
+{
+    type Jacobian = D::Jacobian;
+    fn rhs(&self, s: f64, x: &SMatrix<f64, R, C>) -> Result<SMatrix<f64, R, C>, Error> {
+        match self.0.rhs(-s, x) {
+            Ok(f) => Ok(-f),
+            Err(e) => Err(negate_times(e)),
+        }
+    }
+    fn derivatives(
+        &self,
+        s: f64,
+        x: &SMatrix<f64, R, C>,
+        f0: &SMatrix<f64, R, C>,
+        stats: &mut Stats,
+    ) -> Result<(D::Jacobian, SMatrix<f64, R, C>), Error> {
+        match self.0.derivatives(-s, x, &(-f0), stats) {
+            Ok((jac, ft)) => Ok((jac.negated(), ft)),
+            Err(e) => Err(negate_times(e)),
+        }
     }
 }
 
@@ -690,6 +736,20 @@ impl Rodas4 {
     }
 
     fn run<D: Derivatives<R, C>, const R: usize, const C: usize>(
+        &self,
+        derivs: &D,
+        problem: &Problem<'_, R, C>,
+    ) -> Result<Solution<R, C>, Failure<R, C>> {
+        if problem.is_backward() {
+            return backward::solve(problem, |p| {
+                self.run_forward(&ReversedDerivatives(derivs), p)
+            });
+        }
+        self.run_forward(derivs, problem)
+    }
+
+    /// [`run`](Self::run) for a forward problem.
+    fn run_forward<D: Derivatives<R, C>, const R: usize, const C: usize>(
         &self,
         derivs: &D,
         problem: &Problem<'_, R, C>,
@@ -1134,7 +1194,11 @@ mod tests {
         const N: usize = 3;
         let wrt_q = SMatrix::<f64, N, N>::new(-4e4, 3.0, 0.5, 2.0, -9e5, 1.0, -0.3, 7.0, -2.5);
         let wrt_v = SMatrix::<f64, N, N>::new(-30.0, 0.2, 0.0, 1.5, -2e3, 0.4, 0.0, -0.6, -0.01);
-        let jac = SecondOrderJacobian { wrt_q, wrt_v };
+        let jac = SecondOrderJacobian {
+            wrt_q,
+            wrt_v,
+            sign: 1.0,
+        };
         let mut dense = SMatrix::<f64, 6, 6>::zeros();
         for i in 0..N {
             dense[(i, N + i)] = 1.0;
@@ -1163,8 +1227,23 @@ mod tests {
         let singular = SecondOrderJacobian::<1> {
             wrt_q: SMatrix::from_element(alpha * alpha),
             wrt_v: SMatrix::zeros(),
+            sign: 1.0,
         };
         assert!(singular.factor(0.5).is_none());
+
+        // The negated Jacobian of a backward run against the dense solve with −J.
+        let neg = jac.negated();
+        for h in [1e-6, 1e-3, 0.1, 10.0] {
+            let factored = neg.factor(h).expect("regular");
+            let reduced = <SecondOrderJacobian<N> as StepJacobian<N, 2>>::solve(&factored, r);
+            let full = StageMatrix::factor(&(-dense), h)
+                .expect("regular")
+                .solve(flat(&r));
+            let diff = (flat(&reduced) - full).abs().max() / full.abs().max();
+            assert!(diff < 1e-12, "−J, h = {h}: relative difference {diff:e}");
+        }
+        let times = flat(&neg.times(&r)) + dense * flat(&r);
+        assert!(times.abs().max() < 1e-9, "{times:?}");
     }
 
     /// An independent check of the transcription: rebuild the method's original coefficients

@@ -135,11 +135,48 @@ pub struct Solution<const R: usize, const C: usize> {
     pub stats: Stats,
     /// Why the run ended.
     pub stop: StopReason,
+    /// The restarts of the run, in time order: an event action changed the state and the
+    /// integration started afresh from there ([`LagrangianEvent::on_event`]). Empty for a
+    /// [`Problem`](super::Problem), which has no actions.
+    ///
+    /// [`LagrangianEvent::on_event`]: super::LagrangianEvent::on_event
+    #[cfg_attr(feature = "io", serde(default))]
+    pub restarts: Vec<Restart<R, C>>,
+    /// Integrals along the run ([`LagrangianProblem::with_integrals`]), `K` values per entry of
+    /// `t`, flattened; empty without them.
+    ///
+    /// [`LagrangianProblem::with_integrals`]: super::LagrangianProblem::with_integrals
+    #[cfg_attr(feature = "io", serde(default))]
+    pub(crate) integrals: Vec<f64>,
+    /// The integrals at the end of the span (length `K`).
+    #[cfg_attr(feature = "io", serde(default))]
+    pub(crate) final_integrals: Vec<f64>,
     pub(crate) segments: Vec<Segment<R, C>>,
     /// Whether `segments` holds every step (the problem's `dense_output`).
     pub(crate) dense_output: bool,
-    /// `(t0, t_reached, x_reached)`, or `None` if nothing was integrated.
+    /// `(t0, t_reached, x_reached)`, or `None` if nothing was integrated; in the run's own time
+    /// (`s = −t` for a backward run, see `reversed`).
     pub(crate) span: Option<(f64, f64, SMatrix<f64, R, C>)>,
+    /// Whether the run went backward: `segments` and `span` are then in `s = −t`.
+    #[cfg_attr(feature = "io", serde(default))]
+    pub(crate) reversed: bool,
+}
+
+/// A restart: at `t` the action of event `index` changed the state from `before` to `after`,
+/// and the integration went on from `(t, after)` with a fresh first step. [`Solution::t`] /
+/// [`Solution::x`] hold both states at `t` (first `before`, then `after`), as
+/// DifferentialEquations.jl saves a callback's time twice.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
+pub struct Restart<const R: usize, const C: usize> {
+    /// Index of the event whose action fired (order of `with_event` calls, from 0).
+    pub index: usize,
+    /// Time of the restart (the located crossing).
+    pub t: f64,
+    /// State at the crossing, before the action.
+    pub before: SMatrix<f64, R, C>,
+    /// State after the action, from which the run went on.
+    pub after: SMatrix<f64, R, C>,
 }
 
 impl<const R: usize, const C: usize> Solution<R, C> {
@@ -152,16 +189,50 @@ impl<const R: usize, const C: usize> Solution<R, C> {
             events: Vec::new(),
             stats: Stats::default(),
             stop: StopReason::Failed,
+            restarts: Vec::new(),
+            integrals: Vec::new(),
+            final_integrals: Vec::new(),
             segments: Vec::new(),
             dense_output: false,
             span: None,
+            reversed: false,
+        }
+    }
+
+    /// The solution of a run in `s = −t` as one in `t`: the times negated (their order, the
+    /// run's, is kept), the dense output left in `s` and read through `reversed`.
+    pub(crate) fn time_reversed(mut self) -> Self {
+        let neg = |v: &mut Vec<f64>| v.iter_mut().for_each(|t| *t = -*t);
+        neg(&mut self.t);
+        neg(&mut self.steps_t);
+        self.events.iter_mut().for_each(|e| e.t = -e.t);
+        self.restarts.iter_mut().for_each(|r| r.t = -r.t);
+        self.stats.stiffness_detected_at = self.stats.stiffness_detected_at.map(|t| -t);
+        self.reversed = !self.reversed;
+        self
+    }
+
+    /// The run's own time of a time `t` (`−t` for a backward run).
+    #[inline]
+    pub(crate) fn run_time(&self, t: f64) -> f64 {
+        if self.reversed {
+            -t
+        } else {
+            t
         }
     }
 
     /// The integrated span `(t0, t_reached)`: `t_reached` is `t_end`, the time of a terminal
-    /// event, or the last accepted step of a failed run. `None` if nothing was integrated.
+    /// event, or the last accepted step of a failed run (`t_reached < t0` for a backward run).
+    /// `None` if nothing was integrated.
     pub fn span(&self) -> Option<(f64, f64)> {
-        self.span.map(|(a, b, _)| (a, b))
+        self.span
+            .map(|(a, b, _)| (self.run_time(a), self.run_time(b)))
+    }
+
+    /// Whether the run went backward in time (`t_end < t0`).
+    pub fn is_backward(&self) -> bool {
+        self.reversed
     }
 
     /// The state at the end of the integrated span.
@@ -195,14 +266,19 @@ impl<const R: usize, const C: usize> Solution<R, C> {
                 valid: "nothing: the run integrated no step".into(),
             });
         };
-        if !(t >= a && t <= b) {
+        let (lo, hi) = {
+            let (ta, tb) = (self.run_time(a), self.run_time(b));
+            (ta.min(tb), ta.max(tb))
+        };
+        let s = self.run_time(t);
+        if !(s >= a && s <= b) {
             return Err(Error::OutOfRange {
                 quantity: "dense output time".into(),
                 value: t,
-                valid: format!("the integrated span [{}, {}]", Short(a), Short(b)),
+                valid: format!("the integrated span [{}, {}]", Short(lo), Short(hi)),
             });
         }
-        if t == b {
+        if s == b {
             return Ok(xb);
         }
         if !self.dense_output {
@@ -212,10 +288,11 @@ impl<const R: usize, const C: usize> Solution<R, C> {
                 valid: format!(
                     "the end of the run, t = {} (the problem did not ask for dense output: \
                      build it with Problem::dense_output(true))",
-                    Short(b)
+                    Short(self.run_time(b))
                 ),
             });
         }
+        let t = s;
         // The last segment starting at or before t (segments are contiguous and sorted).
         let i = self.segments.partition_point(|s| s.t0 <= t);
         match i.checked_sub(1).and_then(|i| self.segments.get(i)) {
@@ -244,6 +321,85 @@ impl<const N: usize> Solution<N, 2> {
     /// [`SecondOrder`]: super::SecondOrder
     pub fn qd(&self, i: usize) -> SVector<f64, N> {
         self.x[i].fixed_columns::<1>(1).into_owned()
+    }
+
+    /// Coordinate `q[i]` at every entry of [`t`](Self::t), e.g. to plot it.
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] if `i ≥ N`.
+    pub fn q_series(&self, i: usize) -> Result<Vec<f64>, Error> {
+        self.column_series(i, 0, "coordinate index of q_series")
+    }
+
+    /// Velocity `q̇[i]` at every entry of [`t`](Self::t).
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] if `i ≥ N`.
+    pub fn qd_series(&self, i: usize) -> Result<Vec<f64>, Error> {
+        self.column_series(i, 1, "coordinate index of qd_series")
+    }
+
+    fn column_series(&self, i: usize, col: usize, what: &str) -> Result<Vec<f64>, Error> {
+        if i >= N {
+            return Err(Error::OutOfRange {
+                quantity: what.into(),
+                value: i as f64,
+                valid: format!("0 ≤ i < {N} (the model's coordinates)"),
+            });
+        }
+        Ok(self.x.iter().map(|x| x[(i, col)]).collect())
+    }
+
+    /// Coordinates `q(t)` at any `t` of the run, from the dense output (see
+    /// [`dense`](Self::dense)). At a restart's time it gives the state after the action.
+    ///
+    /// # Errors
+    /// As [`dense`](Self::dense).
+    pub fn dense_q(&self, t: f64) -> Result<SVector<f64, N>, Error> {
+        Ok(self.dense(t)?.column(0).into_owned())
+    }
+
+    /// Velocities `q̇(t)` at any `t` of the run, from the dense output.
+    ///
+    /// # Errors
+    /// As [`dense`](Self::dense).
+    pub fn dense_qd(&self, t: f64) -> Result<SVector<f64, N>, Error> {
+        Ok(self.dense(t)?.column(1).into_owned())
+    }
+}
+
+impl<const R: usize, const C: usize> Solution<R, C> {
+    /// The integrals along the run ([`LagrangianProblem::with_integrals`]) at entry `i` of
+    /// [`t`](Self::t); `None` if `i ≥ len()` or the run had none.
+    ///
+    /// [`LagrangianProblem::with_integrals`]: super::LagrangianProblem::with_integrals
+    pub fn integrals(&self, i: usize) -> Option<&[f64]> {
+        let k = self.final_integrals.len();
+        if k == 0 {
+            return None;
+        }
+        self.integrals.get(i * k..(i + 1) * k)
+    }
+
+    /// Integral `j` at every entry of [`t`](Self::t).
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] if the run has fewer than `j + 1` integrals.
+    pub fn integral_series(&self, j: usize) -> Result<Vec<f64>, Error> {
+        let k = self.final_integrals.len();
+        if j >= k {
+            return Err(Error::OutOfRange {
+                quantity: "integral index".into(),
+                value: j as f64,
+                valid: format!("0 ≤ j < {k} (the integrals of the problem)"),
+            });
+        }
+        Ok(self.integrals.iter().skip(j).step_by(k).copied().collect())
+    }
+
+    /// The integrals at the end of the run (empty without them).
+    pub fn final_integrals(&self) -> &[f64] {
+        &self.final_integrals
     }
 }
 
