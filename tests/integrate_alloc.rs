@@ -6,7 +6,8 @@
 //! thread that is measuring are counted, so the test harness does not disturb the counts.
 
 use lagrangian::integrate::{
-    Dopri5, Event, OdeJacobian, OdeSystem, Options, Problem, Rk4, Rodas4, SecondOrder, Solver,
+    Dopri5, Event, LagrangianEvent, LagrangianProblem, OdeJacobian, OdeSystem, Options, Problem,
+    Rk4, Rodas4, SecondOrder, Solver,
 };
 use lagrangian::nalgebra::{matrix, vector, SMatrix, SVector};
 use lagrangian::{DualScalar, Error, Lagrangian};
@@ -156,6 +157,28 @@ fn no_allocation_per_step() -> Result<(), Error> {
         sol.stats.accepted
     );
     assert!(sol.stats.accepted >= 10_000 && n < 60, "{n}");
+
+    // A backward run (integrated in s = −t) through the Lagrangian route, with an event, a
+    // stop time, dense output and an integral along the run: the same bound.
+    let mut counts = vec![];
+    for t_end in [10.0, 100.0] {
+        let problem = LagrangianProblem::new(0.0, vector![1.0, 0.0], vector![0.0, 1.5], -t_end)?
+            .with_stop_times(&[-t_end / 3.0])?
+            .with_event(LagrangianEvent::new(|_t, q, _qd| q[0] - 1.0))
+            .with_integrals(|_t, _q, qd| vector![qd.norm_squared()]);
+        let (sol, n) = allocations(|| max_step.simulate(&Spherical, &problem).map_err(Error::from));
+        let sol = sol?;
+        println!(
+            "dopri5, Lagrangian route backward, t_end = {}: {} steps, {} events, {n} allocations",
+            -t_end,
+            sol.stats.accepted,
+            sol.events.len()
+        );
+        counts.push((sol.stats.accepted, n));
+    }
+    let ((s1, n1), (s2, n2)) = (counts[0], counts[1]);
+    assert!(s2 >= 9 * s1 && s1 >= 500, "steps {s1}, {s2}");
+    assert!(n2 <= n1 + 30 && n2 < 120, "{n1} → {n2} allocations");
     rodas4_allocations()
 }
 

@@ -7,8 +7,11 @@
 //!   matrix (`SVector` is `SMatrix<_, R, 1>`), with a fallible right-hand side.
 //! * [`SecondOrder`]: any [`Lagrangian`] as a first-order system, state `[q | q̇]` (an `N × 2`
 //!   matrix), right-hand side `[q̇ | q̈]` with `q̈` from [`Dynamics::accelerations`].
-//! * [`Problem`]: the span, the initial state, stop times (where the right-hand side is
-//!   discontinuous), output times and [`Event`]s.
+//! * [`Problem`]: the span (backward in time if `t_end < t0`), the initial state, stop times
+//!   (where the right-hand side is discontinuous), output times and [`Event`]s.
+//! * [`LagrangianProblem`] for [`Solver::simulate`]: the same for a [`Lagrangian`] from
+//!   `(q₀, q̇₀)`, with [`LagrangianEvent`]s over `(t, q, q̇)` whose actions may change the state
+//!   and restart the run ([`Solution::restarts`]), and integrals along the run.
 //! * [`Rk4`] (fixed step) and [`Dopri5`] (adaptive, Hairer's DOPRI5), both [`Solver`]s.
 //! * [`Solution`]: times and states, the dense interpolant, events, [`Stats`] and the
 //!   [`StopReason`]; a failed run returns a [`Failure`] that keeps the trajectory computed so far.
@@ -46,7 +49,7 @@
 //! # Example: a Lagrangian, integrated directly from (q₀, q̇₀)
 //!
 //! ```
-//! use lagrangian::integrate::{Dopri5, Event, Direction, Options, Problem, SecondOrder, Solver, StopReason};
+//! use lagrangian::integrate::{Dopri5, Event, Direction, LagrangianEvent, LagrangianProblem, Options, Problem, SecondOrder, Solver, StopReason};
 //! use nalgebra::{vector, SMatrix, SVector};
 //! use lagrangian::{DualScalar, Lagrangian};
 //!
@@ -70,7 +73,14 @@
 //! let last = sol.t.len() - 1;
 //! assert!((sol.q(last)[0] - 0.01 * (omega * 2.0).cos()).abs() < 1e-6);
 //!
-//! // The general route: a Problem with an event (the first downward zero crossing of q).
+//! // With events over (t, q, q̇): the first downward zero crossing of q ends the run.
+//! let problem = LagrangianProblem::new(0.0, vector![0.01], vector![0.0], 10.0)?.with_event(
+//!     LagrangianEvent::new(|_t, q, _qd| q[0]).direction(Direction::Falling).terminal(true),
+//! );
+//! let sol = solver.simulate(&p, &problem)?;
+//! assert!((sol.events[0].t - std::f64::consts::FRAC_PI_2 / omega).abs() < 1e-4);
+//!
+//! // The same as a first-order Problem over the raw N × 2 state [q | q̇].
 //! let system = SecondOrder::new(&p);
 //! let x0 = SecondOrder::<Pendulum, 1>::state(&vector![0.01], &vector![0.0]);
 //! let problem = Problem::new(0.0, x0, 10.0)?.with_event(
