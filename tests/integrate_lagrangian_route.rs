@@ -681,6 +681,62 @@ fn forward_then_backward_recovers_the_initial_state() -> Result<(), Error> {
 }
 
 #[test]
+fn an_elastic_ball_run_backward_bounces_at_the_same_times_and_returns_to_its_drop(
+) -> Result<(), Error> {
+    // With e = 1 a bounce is its own time reversal: backward, q falls through 0 along the run
+    // (the ball rose there in forward time) and the action reverses q̇ again.
+    let floor = || {
+        LagrangianEvent::new(|_t, q, _qd| q[0])
+            .direction(Direction::Falling)
+            .on_event(|_t, _q, qd| {
+                qd[0] = -qd[0];
+                Resume::Continue
+            })
+    };
+    let fwd = tight().simulate(
+        &Ball,
+        &LagrangianProblem::new(0.0, vector![1.0], vector![0.0], 2.0)?.with_event(floor()),
+    )?;
+    let x1 = fwd.final_state().expect("reached");
+    let back = tight().simulate(
+        &Ball,
+        &LagrangianProblem::new(
+            2.0,
+            x1.column(0).into_owned(),
+            x1.column(1).into_owned(),
+            0.0,
+        )?
+        .with_event(floor())
+        .with_integrals(|_t, _q, qd| vector![-G * qd[0]]),
+    )?;
+    // Bounces at t₁(2k + 1), t₁ = √(2/g): 0.45, 1.35 in [0, 2].
+    let t1 = (2.0 / G).sqrt();
+    let tf: Vec<f64> = fwd.restarts.iter().map(|r| r.t).collect();
+    let tb: Vec<f64> = back.restarts.iter().map(|r| r.t).collect();
+    assert_eq!(tf.len(), 2);
+    assert!(
+        (tf[0] - t1).abs() < 1e-9 && (tf[1] - 3.0 * t1).abs() < 1e-9,
+        "{tf:?}"
+    );
+    assert_eq!(tb.len(), 2);
+    assert!(
+        (tb[0] - 3.0 * t1).abs() < 1e-9 && (tb[1] - t1).abs() < 1e-9,
+        "{tb:?}"
+    );
+    let x0 = back.final_state().expect("reached");
+    assert!(
+        (x0[(0, 0)] - 1.0).abs() < 1e-9 && x0[(0, 1)].abs() < 1e-8,
+        "{x0:?}"
+    );
+    // The work of gravity taken from t = 2 back to 0: ∫₂⁰ −g q̇ dt = g·(q(2) − q(0)).
+    let work = back.final_integrals()[0];
+    assert!((work - G * (x1[(0, 0)] - 1.0)).abs() < 1e-8, "{work}");
+    // Both runs' dense outputs agree between the bounces.
+    assert!((back.dense_q(1.0)?[0] - fwd.dense_q(1.0)?[0]).abs() < 1e-9);
+    Ok(())
+}
+
+#[test]
 fn backward_events_and_stop_times_are_met_in_the_runs_order() -> Result<(), Error> {
     let spring = Damped {
         omega: 1.0,

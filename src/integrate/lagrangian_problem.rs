@@ -14,10 +14,6 @@ use crate::{Error, Lagrangian};
 use nalgebra::{SMatrix, SVector};
 use std::fmt;
 
-/// An event function `g(t, q, q̇)`.
-type CoordEventFn<'a, const N: usize> =
-    dyn Fn(f64, &SVector<f64, N>, &SVector<f64, N>) -> f64 + Send + Sync + 'a;
-
 /// An event action: changes `(q, q̇)` at the crossing time `t`.
 type ActionFn<'a, const N: usize> =
     dyn Fn(f64, &mut SVector<f64, N>, &mut SVector<f64, N>) -> Resume + Send + Sync + 'a;
@@ -55,11 +51,8 @@ pub enum Resume {
 /// # let _: LagrangianEvent<'_, 1> = bounce;
 /// ```
 pub struct LagrangianEvent<'a, const N: usize> {
-    g: Box<CoordEventFn<'a, N>>,
-    direction: Direction,
-    terminal: bool,
-    after: usize,
-    interior: usize,
+    /// `g` read on the `[q | q̇]` state, with the direction, count and interior checks.
+    event: Event<'a, N, 2>,
     action: Option<Box<ActionFn<'a, N>>>,
 }
 
@@ -69,12 +62,12 @@ impl<'a, const N: usize> LagrangianEvent<'a, N> {
     where
         F: Fn(f64, &SVector<f64, N>, &SVector<f64, N>) -> f64 + Send + Sync + 'a,
     {
+        let event = Event::new(move |t, x: &SMatrix<f64, N, 2>| {
+            let (q, qd) = columns(x);
+            g(t, &q, &qd)
+        });
         LagrangianEvent {
-            g: Box::new(g),
-            direction: Direction::Both,
-            terminal: false,
-            after: 1,
-            interior: 0,
+            event,
             action: None,
         }
     }
@@ -82,14 +75,13 @@ impl<'a, const N: usize> LagrangianEvent<'a, N> {
     /// Which sign changes count, along the run (default [`Direction::Both`]); see
     /// [`Event::direction`].
     pub fn direction(mut self, direction: Direction) -> Self {
-        self.direction = direction;
+        self.event = self.event.direction(direction);
         self
     }
 
     /// Whether the run ends at the first crossing (default `false`).
     pub fn terminal(mut self, terminal: bool) -> Self {
-        self.terminal = terminal;
-        self.after = 1;
+        self.event = self.event.terminal(terminal);
         self
     }
 
@@ -98,14 +90,13 @@ impl<'a, const N: usize> LagrangianEvent<'a, N> {
     /// [action](Self::on_event): the run stops with the state it reached. A count of 0 is
     /// refused when the run starts ([`Error::InvalidOption`] named `terminal_after`).
     pub fn terminal_after(mut self, n: usize) -> Self {
-        self.terminal = true;
-        self.after = n;
+        self.event = self.event.terminal_after(n);
         self
     }
 
     /// Interior sign checks per step, as [`Event::interior_checks`].
     pub fn interior_checks(mut self, n: usize) -> Self {
-        self.interior = n;
+        self.event = self.event.interior_checks(n);
         self
     }
 
@@ -133,12 +124,9 @@ impl<'a, const N: usize> LagrangianEvent<'a, N> {
 impl<const N: usize> fmt::Debug for LagrangianEvent<'_, N> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("LagrangianEvent")
-            .field("direction", &self.direction)
-            .field("terminal", &self.terminal)
-            .field("terminal_after", &self.after)
-            .field("interior_checks", &self.interior)
+            .field("event", &self.event)
             .field("action", &self.action.is_some())
-            .finish_non_exhaustive()
+            .finish()
     }
 }
 
@@ -320,21 +308,24 @@ impl<'a, const N: usize> LagrangianProblem<'a, N> {
         p.dense_output = dense;
         p.quiet_start = !first;
         for (ev, &count) in self.events.iter().zip(counts) {
-            let g = &ev.g;
-            let mut e = Event::new(move |t, x: &SMatrix<f64, N, 2>| {
-                let (q, qd) = columns(x);
-                g(t, &q, &qd)
-            })
-            .direction(ev.direction)
-            .interior_checks(ev.interior);
-            if ev.action.is_some() {
-                e = e.terminal(true);
-            } else if ev.terminal {
-                // 0 stays 0 and is refused by the run; otherwise at least 1 is left, since
-                // the run stopped when the count was reached.
-                e = e.terminal_after(ev.after.saturating_sub(count).max(ev.after.min(1)));
-            }
-            p.events.push(e);
+            let e = &ev.event;
+            let g = &e.g;
+            let (terminal, after) = match (&ev.action, e.terminal) {
+                // Every crossing ends the sub-run, to apply the action (or to stop, at the
+                // count: see `simulate`).
+                (Some(_), _) => (true, 1),
+                // 0 stays 0 and is refused by the run; otherwise at least 1 is left, since the
+                // run stopped when the count was reached.
+                (None, true) => (true, e.after.saturating_sub(count).max(e.after.min(1))),
+                (None, false) => (false, 1),
+            };
+            p.events.push(Event {
+                g: Box::new(move |t: f64, x: &SMatrix<f64, N, 2>| g(t, x)),
+                direction: e.direction,
+                terminal,
+                after,
+                interior: e.interior,
+            });
         }
         Ok(p)
     }
@@ -361,7 +352,11 @@ pub(crate) fn simulate<S: Solver + ?Sized, L: Lagrangian<N> + ?Sized, const N: u
     model: &L,
     lp: &LagrangianProblem<'_, N>,
 ) -> Result<Solution<N, 2>, Failure<N, 2>> {
-    if let Some(i) = lp.events.iter().position(|e| e.terminal && e.after == 0) {
+    if let Some(i) = lp
+        .events
+        .iter()
+        .position(|e| e.event.terminal && e.event.after == 0)
+    {
         return Err(Failure::empty(Error::invalid_option(
             "terminal_after",
             0.0,
@@ -383,7 +378,15 @@ pub(crate) fn simulate<S: Solver + ?Sized, L: Lagrangian<N> + ?Sized, const N: u
                     return Err(Failure::empty(e));
                 };
                 if matches!(e, Error::InvalidOption { .. }) {
-                    // A restart within 1000 ulp of t_end: nothing is left to integrate.
+                    // A restart within 1000 ulp of t_end: nothing is left to integrate; the
+                    // state after the action ends the run.
+                    if lp.base.output_times.is_none() {
+                        let at_restart = sol.final_integrals.clone();
+                        sol.t.push(t);
+                        sol.x.push(x);
+                        sol.integrals.extend_from_slice(&at_restart);
+                    }
+                    sol.span = sol.span.map(|(a, b, _)| (a, b, x));
                     sol.stop = StopReason::Finished;
                     return Ok(sol);
                 }
@@ -424,7 +427,7 @@ pub(crate) fn simulate<S: Solver + ?Sized, L: Lagrangian<N> + ?Sized, const N: u
         let Some(action) = ev.action.as_ref() else {
             return Ok(merged);
         };
-        if ev.terminal && counts.get(i).is_some_and(|&c| c >= ev.after) {
+        if ev.event.terminal && counts.get(i).is_some_and(|&c| c >= ev.event.after) {
             return Ok(merged);
         }
         // The restart.
