@@ -848,3 +848,51 @@ fn a_solution_with_restarts_and_integrals_round_trips_through_json(
     assert_eq!(o, o2);
     Ok(())
 }
+
+// ---------------------------------------------------------------------------------------------
+// The pile press: the energy balance along the paper's scenario
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn the_pile_press_energy_changes_by_the_integrated_work_of_its_drives_and_dampers(
+) -> Result<(), Error> {
+    use lagrangian::models::pile_press::{PilePress, PilePressParams, Scenario};
+    use lagrangian::Dynamics;
+    let m = PilePress::new(PilePressParams::zyj860b(), Scenario::paper())?;
+    let (q0, qd0) = m.static_equilibrium();
+    let t_end = 12.0; // through the hoist and slewing starts and stops (switched drives)
+    let grid: Vec<f64> = (0..=120).map(|i| 0.1 * i as f64).collect();
+    // The three power terms of h's balance, each integrated along the run.
+    let power = |t: f64, q: &SVector<f64, 6>, qd: &SVector<f64, 6>| match m.power_balance(t, q, qd)
+    {
+        Ok(pb) => vector![
+            pb.generalized_force_power,
+            pb.dissipated_power,
+            pb.explicit_time_power
+        ],
+        Err(_) => vector![f64::NAN, f64::NAN, f64::NAN],
+    };
+    let p = LagrangianProblem::new(0.0, q0, qd0, t_end)?
+        .with_stop_times(&m.stop_times())?
+        .with_output_times(&grid)?
+        .dense_output(false)
+        .with_integrals(power);
+    let sol = Dopri5::new(Options::default().rtol(1e-10).atol(1e-10))?.simulate(&m, &p)?;
+    let h0 = m.energy(0.0, &q0, &qd0).jacobi;
+    let (mut worst, mut scale) = (0.0_f64, 0.0_f64);
+    for i in 0..sol.len() {
+        let h = m.energy(sol.t[i], &sol.q(i), &sol.qd(i)).jacobi;
+        let w = sol.integrals(i).expect("integrals");
+        worst = worst.max((h - h0 - (w[0] - w[1] - w[2])).abs());
+        scale = scale.max(w[0].abs()).max(w[1].abs()).max(w[2].abs());
+    }
+    println!("pile press: energy balance off by {worst:.2e} J of work {scale:.3e} J");
+    // The terms reach 5.5e4 J; the balance was measured at 6.3e-7 J (1.1e-11 of it, at
+    // rtol = 1e-10), bounded here at 1e-9 of it.
+    assert!(scale > 1e4, "work {scale}");
+    assert!(
+        worst < 1e-9 * scale,
+        "balance off by {worst:e} J of {scale:e} J"
+    );
+    Ok(())
+}
