@@ -50,6 +50,8 @@ mod integrate_convergence;
 mod integrate_events;
 #[path = "integrate_failures.rs"]
 mod integrate_failures;
+#[path = "integrate_lagrangian_route.rs"]
+mod integrate_lagrangian_route;
 #[path = "integrate_orbits.rs"]
 mod integrate_orbits;
 #[path = "integrate_stiff.rs"]

@@ -7,8 +7,11 @@
 //!   matrix (`SVector` is `SMatrix<_, R, 1>`), with a fallible right-hand side.
 //! * [`SecondOrder`]: any [`Lagrangian`] as a first-order system, state `[q | q̇]` (an `N × 2`
 //!   matrix), right-hand side `[q̇ | q̈]` with `q̈` from [`Dynamics::accelerations`].
-//! * [`Problem`]: the span, the initial state, stop times (where the right-hand side is
-//!   discontinuous), output times and [`Event`]s.
+//! * [`Problem`]: the span (backward in time if `t_end < t0`), the initial state, stop times
+//!   (where the right-hand side is discontinuous), output times and [`Event`]s.
+//! * [`LagrangianProblem`] for [`Solver::simulate`]: the same for a [`Lagrangian`] from
+//!   `(q₀, q̇₀)`, with [`LagrangianEvent`]s over `(t, q, q̇)` whose actions may change the state
+//!   and restart the run ([`Solution::restarts`]), and integrals along the run.
 //! * [`Rk4`] (fixed step) and [`Dopri5`] (adaptive, Hairer's DOPRI5), both [`Solver`]s.
 //! * [`Solution`]: times and states, the dense interpolant, events, [`Stats`] and the
 //!   [`StopReason`]; a failed run returns a [`Failure`] that keeps the trajectory computed so far.
@@ -46,7 +49,7 @@
 //! # Example: a Lagrangian, integrated directly from (q₀, q̇₀)
 //!
 //! ```
-//! use lagrangian::integrate::{Dopri5, Event, Direction, Options, Problem, SecondOrder, Solver, StopReason};
+//! use lagrangian::integrate::{Dopri5, Event, Direction, LagrangianEvent, LagrangianProblem, Options, Problem, SecondOrder, Solver, StopReason};
 //! use nalgebra::{vector, SMatrix, SVector};
 //! use lagrangian::{DualScalar, Lagrangian};
 //!
@@ -70,7 +73,14 @@
 //! let last = sol.t.len() - 1;
 //! assert!((sol.q(last)[0] - 0.01 * (omega * 2.0).cos()).abs() < 1e-6);
 //!
-//! // The general route: a Problem with an event (the first downward zero crossing of q).
+//! // With events over (t, q, q̇): the first downward zero crossing of q ends the run.
+//! let problem = LagrangianProblem::new(0.0, vector![0.01], vector![0.0], 10.0)?.with_event(
+//!     LagrangianEvent::new(|_t, q, _qd| q[0]).direction(Direction::Falling).terminal(true),
+//! );
+//! let sol = solver.simulate(&p, &problem)?;
+//! assert!((sol.events[0].t - std::f64::consts::FRAC_PI_2 / omega).abs() < 1e-4);
+//!
+//! // The same as a first-order Problem over the raw N × 2 state [q | q̇].
 //! let system = SecondOrder::new(&p);
 //! let x0 = SecondOrder::<Pendulum, 1>::state(&vector![0.01], &vector![0.0]);
 //! let problem = Problem::new(0.0, x0, 10.0)?.with_event(
@@ -90,8 +100,10 @@
 //!
 //! [`docs/integrators.md`]: https://github.com/lagrangian-rs/lagrangian/blob/main/docs/integrators.md
 
+mod backward;
 mod dopri5;
 mod driver;
+mod lagrangian_problem;
 mod options;
 mod problem;
 mod rk4;
@@ -99,11 +111,12 @@ mod rodas;
 mod solution;
 
 pub use dopri5::Dopri5;
+pub use lagrangian_problem::{LagrangianEvent, LagrangianProblem, Resume, DEFAULT_MAX_RESTARTS};
 pub use options::Options;
 pub use problem::{Direction, Event, Problem, MAX_INTERIOR_CHECKS};
 pub use rk4::Rk4;
 pub use rodas::{FiniteDifferenceJacobian, OdeJacobian, Rodas4};
-pub use solution::{EventHit, Failure, Solution, Stats, StopReason};
+pub use solution::{EventHit, Failure, Restart, Solution, Stats, StopReason};
 
 use crate::error::Short;
 use crate::{Dynamics, Error, Lagrangian};
@@ -298,8 +311,59 @@ pub trait Solver {
         self.solve(system, problem)
     }
 
+    /// Simulates a [`Lagrangian`] over a [`LagrangianProblem`]: output times, stop times,
+    /// events over `(t, q, q̇)` (terminal at the `n`-th crossing, or with an action that changes
+    /// the state and restarts the run), integrals along the run, forward or backward in time.
+    /// Runs on [`solve_second_order`](Self::solve_second_order), so [`Rodas4`] keeps the
+    /// model's exact Jacobian.
+    ///
+    /// ```
+    /// use lagrangian::integrate::{Direction, Dopri5, LagrangianEvent, LagrangianProblem, Options, Resume, Solver};
+    /// use lagrangian::{DualScalar, Lagrangian};
+    /// use nalgebra::{vector, SVector};
+    ///
+    /// /// A ball of unit mass at height q under gravity.
+    /// struct Ball;
+    /// impl Lagrangian<1> for Ball {
+    ///     fn kinetic_energy<D: DualScalar>(&self, _t: D, _q: &SVector<D, 1>, v: &SVector<D, 1>) -> D {
+    ///         v[0] * v[0] * 0.5
+    ///     }
+    ///     fn potential_energy<D: DualScalar>(&self, _t: D, q: &SVector<D, 1>) -> D {
+    ///         q[0] * 9.81
+    ///     }
+    /// }
+    /// let e = 0.5; // restitution
+    /// let floor = LagrangianEvent::new(|_t, q, _qd| q[0])
+    ///     .direction(Direction::Falling)
+    ///     .on_event(move |_t, _q, qd| {
+    ///         qd[0] *= -e;
+    ///         Resume::Continue
+    ///     });
+    /// let problem = LagrangianProblem::new(0.0, vector![1.0], vector![0.0], 1.0)?.with_event(floor);
+    /// let sol = Dopri5::new(Options::default().rtol(1e-10).atol(1e-12))?.simulate(&Ball, &problem)?;
+    /// // Dropped from 1 m: the first impact at √(2/g), the second one 2·e·√(2/g) later.
+    /// let t1 = (2.0 / 9.81_f64).sqrt();
+    /// assert!((sol.restarts[0].t - t1).abs() < 1e-9);
+    /// assert!((sol.restarts[1].t - (t1 + 2.0 * e * t1)).abs() < 1e-9);
+    /// assert!((sol.restarts[0].after[(0, 1)] - e * 9.81 * t1).abs() < 1e-8);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
+    /// # Errors
+    /// A [`Failure`] with the trajectory up to it (restarts and integrals included): the
+    /// errors of [`solve`](Self::solve), a non-finite state set by an action or a non-finite
+    /// integrand ([`Error::NonFinite`]), more restarts than
+    /// [`LagrangianProblem::max_restarts`] or a `terminal_after(0)` ([`Error::InvalidOption`]).
+    fn simulate<L: Lagrangian<N> + ?Sized, const N: usize>(
+        &self,
+        model: &L,
+        problem: &LagrangianProblem<'_, N>,
+    ) -> Result<Solution<N, 2>, Failure<N, 2>> {
+        lagrangian_problem::simulate(self, model, problem)
+    }
+
     /// Integrates a [`Lagrangian`] from `(q0, q̇0)` at `t0` to `t_end`, with no stop times,
-    /// output times or events (use [`SecondOrder`] and a [`Problem`] for those). It returns
+    /// output times or events (use [`simulate`](Self::simulate) for those). It returns
     /// everything: every accepted step and the dense output between them (as
     /// DifferentialEquations.jl does when no output times are given).
     ///

@@ -5,6 +5,7 @@ use nalgebra::SMatrix;
 
 /// A tolerance: one value for every component, or one per component.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) enum Tolerance {
     Scalar(f64),
     PerComponent(Vec<f64>),
@@ -61,10 +62,13 @@ impl Tolerance {
 /// assert!(bad.unwrap_err().to_string().contains("rtol"));
 /// ```
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
 pub struct Options {
     pub(crate) rtol: Tolerance,
     pub(crate) atol: Tolerance,
     pub(crate) max_steps: usize,
+    /// JSON has no infinity: the default (no limit) is written as `null`.
+    #[cfg_attr(feature = "io", serde(with = "infinite_as_null"))]
     pub(crate) max_step: f64,
     pub(crate) initial_step: Option<f64>,
     pub(crate) fixed_step: Option<f64>,
@@ -291,5 +295,19 @@ impl Options {
             ));
         }
         Ok(())
+    }
+}
+
+/// `f64::INFINITY` as `null` (JSON has no infinity), any other value as itself.
+#[cfg(feature = "io")]
+mod infinite_as_null {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub(super) fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        (if v.is_infinite() { None } else { Some(*v) }).serialize(s)
+    }
+
+    pub(super) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
     }
 }
