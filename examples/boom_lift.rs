@@ -65,7 +65,7 @@ mod app {
         }};
     }
 
-    use super::cli::{ShaperChoice, SolverChoice};
+    use super::cli::{write_file, AppError, ShaperChoice, SolverChoice};
     use lagrangian::models::boom_lift::hydraulic::{
         HydraulicBoomLift, ReliefValve, OIL_BULK_MODULUS,
     };
@@ -76,11 +76,8 @@ mod app {
     use std::fmt::Write as _;
     use std::path::{Path, PathBuf};
 
-    fn io_err(path: &Path, e: impl std::fmt::Display) -> Error {
-        Error::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        }
+    fn io_err(path: &Path, e: impl std::fmt::Display) -> AppError {
+        AppError::file(path, e)
     }
 
     /// Where the results go without `--out`.
@@ -211,7 +208,7 @@ mod app {
             Variant,
             ShaperChoice,
         ),
-        Error,
+        AppError,
     > {
         let cli = <Cli as clap::Parser>::parse();
         match &cli.write_params {
@@ -232,7 +229,7 @@ mod app {
         ))
     }
 
-    pub fn main() -> Result<(), Error> {
+    pub fn main() -> Result<(), AppError> {
         let (out, params_file, write_params, solver, variant, shaper) = parse_args()?;
         let params = match &params_file {
             Some(f) => {
@@ -242,7 +239,7 @@ mod app {
             None => BoomLiftParams::jlg_660sj(),
         };
         if let Some(f) = write_params {
-            std::fs::write(&f, params.to_toml()?).map_err(|e| io_err(&f, e))?;
+            write_file(&f, &params.to_toml()?)?;
             say!("wrote {}", f.display());
             return Ok(());
         }
@@ -268,7 +265,7 @@ mod app {
         let lift = model.lift();
         let (run, method) = match simulate(&model, solver) {
             Ok(run) => run,
-            Err(f) => return Err(write_failure(&out, &f.partial, f.error)),
+            Err(f) => return Err(write_failure(&out, &f.partial, f.error).into()),
         };
         let s = &run.summary;
 
@@ -402,7 +399,7 @@ mod app {
         }
         let path = out.join("summary.json");
         let text = serde_json::to_string_pretty(&top).map_err(|e| io_err(&path, e))?;
-        std::fs::write(&path, text).map_err(|e| io_err(&path, e))?;
+        write_file(&path, &text)?;
         plots(&out, lift, &run.samples)?;
         say!(
             "wrote {}/boom_lift.csv, summary.json and fig*.svg",
@@ -561,7 +558,7 @@ mod app {
     fn write_failure(out: &Path, samples: &[BoomLiftSample], error: Error) -> Error {
         let written = std::fs::create_dir_all(out)
             .map_err(|e| io_err(out, e))
-            .and_then(|()| write_csv(&out.join("boom_lift.csv"), samples))
+            .and_then(|()| Ok(write_csv(&out.join("boom_lift.csv"), samples)?))
             .and_then(|()| {
                 let json = serde_json::json!({
                     "error": error.to_string(),
@@ -571,7 +568,7 @@ mod app {
                 });
                 let path = out.join("summary.json");
                 let text = serde_json::to_string_pretty(&json).map_err(|e| io_err(&path, e))?;
-                std::fs::write(&path, text).map_err(|e| io_err(&path, e))
+                write_file(&path, &text)
             });
         match written {
             Ok(()) => eprintln!(
@@ -584,7 +581,7 @@ mod app {
         error
     }
 
-    fn write_csv(path: &Path, samples: &[BoomLiftSample]) -> Result<(), Error> {
+    fn write_csv(path: &Path, samples: &[BoomLiftSample]) -> Result<(), AppError> {
         let mut text = String::from(
             "t_s,theta_rad,u_m,phi_rad,theta_dot_rad_s,u_dot_m_s,phi_dot_rad_s,cyl_length_m,\
              cyl_stroke_m,piston_velocity_m_s,cyl_force_N,cyl_pressure_Pa,platform_x_m,\

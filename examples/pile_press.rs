@@ -49,7 +49,7 @@ fn main() {
 
 #[cfg(all(feature = "plot", feature = "io"))]
 mod app {
-    use super::cli::{ShaperChoice, SolverChoice};
+    use super::cli::{write_file as write, AppError, ShaperChoice, SolverChoice};
     use lagrangian::integrate::Rodas4;
     use lagrangian::models::pile_press::config::{defaults_toml, read_config, PilePressConfig};
     use lagrangian::models::pile_press::{PilePress, PilePressRun, Sample, Summary};
@@ -57,15 +57,8 @@ mod app {
     use std::fmt::Write as _;
     use std::path::{Path, PathBuf};
 
-    fn io_err(path: &Path, e: impl std::fmt::Display) -> Error {
-        Error::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        }
-    }
-
-    fn write(path: &Path, text: &str) -> Result<(), Error> {
-        std::fs::write(path, text).map_err(|e| io_err(path, e))
+    fn io_err(path: &Path, e: impl std::fmt::Display) -> AppError {
+        AppError::file(path, e)
     }
 
     /// Where the results go without `--out`.
@@ -160,7 +153,7 @@ mod app {
 
     /// Parses the command line (clap exits with its message and status 2 on a bad one) and checks
     /// where the results will go, before any file is read or anything is run.
-    fn parse_args() -> Result<Args, Error> {
+    fn parse_args() -> Result<Args, AppError> {
         let cli = <Cli as clap::Parser>::parse();
         match &cli.write_params {
             Some(path) => super::cli::check_new_file(path, cli.force)?,
@@ -178,7 +171,7 @@ mod app {
         })
     }
 
-    pub fn run() -> Result<(), Error> {
+    pub fn run() -> Result<(), AppError> {
         let args = parse_args()?;
         if let Some(path) = &args.write_params {
             write(path, &defaults_toml()?)?;
@@ -195,12 +188,12 @@ mod app {
         let started = std::time::Instant::now();
         let (run, solver) = match simulate(&model, args.solver) {
             Ok(run) => run,
-            Err(f) => return Err(write_failure(&args.out, &f.partial, f.error)),
+            Err(f) => return Err(write_failure(&args.out, &f.partial, f.error).into()),
         };
         let elapsed = started.elapsed();
         let summary = match run.summary(&model) {
             Ok(s) => s,
-            Err(e) => return Err(write_failure(&args.out, &run, e)),
+            Err(e) => return Err(write_failure(&args.out, &run, e).into()),
         };
         std::fs::create_dir_all(&args.out).map_err(|e| io_err(&args.out, e))?;
         let table = comparison(&model, &summary);
@@ -251,7 +244,7 @@ mod app {
     fn write_failure(out: &Path, run: &PilePressRun, error: Error) -> Error {
         let written = std::fs::create_dir_all(out)
             .map_err(|e| io_err(out, e))
-            .and_then(|()| write_csv(&out.join("pile_press.csv"), run))
+            .and_then(|()| Ok(write_csv(&out.join("pile_press.csv"), run)?))
             .and_then(|()| {
                 let json = serde_json::json!({
                     "error": error.to_string(),
@@ -692,7 +685,7 @@ mod app {
         o
     }
 
-    fn write_csv(path: &Path, run: &PilePressRun) -> Result<(), Error> {
+    fn write_csv(path: &Path, run: &PilePressRun) -> Result<(), AppError> {
         let mut o = String::with_capacity(run.samples.len() * 400);
         o.push_str(
             "t_s,q1_rad,q2_m,q3_rad,q4_rad,q5_rad,q6_rad,\

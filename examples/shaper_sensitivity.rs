@@ -10,9 +10,9 @@
 //! `DIR/sensitivity.svg` and `DIR/sensitivity_damped.svg` (default `DIR` = `target/shaping`).
 
 use lagrangian::shaping::{Shaper, DEFAULT_VIBRATION_TOLERANCE};
-use lagrangian::Error;
 
-fn main() -> Result<(), Error> {
+// The library's errors, and this example's own: creating its output folder.
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     let omega = 1.0; // the curves depend on ω/ω_design only
     let ratios: Vec<f64> = (0..=400).map(|i| i as f64 * 0.005).collect();
     let dir = std::env::args()
@@ -49,10 +49,8 @@ fn main() -> Result<(), Error> {
         }
         #[cfg(feature = "plot")]
         {
-            std::fs::create_dir_all(&dir).map_err(|e| Error::Io {
-                path: dir.clone(),
-                message: e.to_string(),
-            })?;
+            std::fs::create_dir_all(&dir)
+                .map_err(|e| format!("{dir}: cannot create the output folder ({e})"))?;
             let path = std::path::Path::new(&dir).join(file);
             lagrangian::plot::line_chart(
                 &path,

@@ -12,7 +12,8 @@
 use lagrangian::linear::{log_space, Linearization};
 use nalgebra::{matrix, SVector};
 
-fn main() -> Result<(), lagrangian::Error> {
+// The library's errors, and this example's own: creating its output folder.
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     // m₁ = 2 kg on k₁ = 300 N/m, c₁ = 1.5 N·s/m to the wall; m₂ = 0.5 kg on k₂ = 120 N/m,
     // c₂ = 0.8 N·s/m to m₁. Coordinates: the displacements x₁, x₂.
     let (m1, m2, k1, k2, c1, c2) = (2.0, 0.5, 300.0, 120.0, 1.5, 0.8);
@@ -80,10 +81,8 @@ fn main() -> Result<(), lagrangian::Error> {
         let dir = std::env::args()
             .nth(1)
             .unwrap_or_else(|| "target/two_mass_modes".into());
-        std::fs::create_dir_all(&dir).map_err(|e| lagrangian::Error::Io {
-            path: dir.clone(),
-            message: e.to_string(),
-        })?;
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| format!("{dir}: cannot create the output folder ({e})"))?;
         let path = std::path::Path::new(&dir).join("bode.svg");
         let markers: Vec<f64> = damped
             .underdamped()

@@ -92,19 +92,32 @@ pub enum Error {
         /// The valid range, in words.
         valid: String,
     },
-    /// A configuration file or its content could not be used (unknown key, wrong type, syntax).
-    Config {
-        /// Where (file name, key).
+    /// A parameter file (feature `io`: the models' TOML files) could not be read or used: the
+    /// file is missing or unreadable, its syntax is wrong, a key is unknown or a value has the
+    /// wrong type. A value of the right type but out of its physical range is an
+    /// [`InvalidParameter`](Error::InvalidParameter) instead.
+    ParameterFile {
+        /// Where: the file's path (or the name the caller gave its text), and the key if one
+        /// is to blame.
         location: String,
         /// What is wrong and what would be valid.
         message: String,
     },
-    /// Reading or writing a file failed.
-    Io {
-        /// The path involved.
+    /// Writing a result file (a figure of feature `plot`, a CSV table of feature `io`) failed.
+    OutputFile {
+        /// The file (or the writer's name) involved.
         path: String,
-        /// The operating system's message.
+        /// The operating system's or the encoder's message.
         message: String,
+    },
+    /// A figure was asked for with nothing drawable in its data (feature `plot`): every point
+    /// has a NaN or infinite coordinate, or none is in the plot's domain (a Bode plot's
+    /// positive frequencies). Nothing was written.
+    NothingToPlot {
+        /// The figure's title.
+        figure: String,
+        /// What the data held and what each point needs.
+        reason: String,
     },
     /// An iterative computation stopped without meeting its tolerance: Newton's method for a
     /// static equilibrium (the last iterate is kept so that the caller can inspect or restart
@@ -279,8 +292,15 @@ impl fmt::Display for Error {
                 "{quantity} = {} is out of range: valid is {valid}",
                 Short(*value)
             ),
-            Error::Config { location, message } => write!(f, "{location}: {message}"),
-            Error::Io { path, message } => write!(f, "{path}: {message}"),
+            Error::ParameterFile { location, message } => {
+                write!(f, "parameter file {location}: {message}")
+            }
+            Error::OutputFile { path, message } => {
+                write!(f, "cannot write {path}: {message}")
+            }
+            Error::NothingToPlot { figure, reason } => {
+                write!(f, "nothing to plot in the figure `{figure}`: {reason}")
+            }
             Error::NotConverged {
                 what,
                 iterations,

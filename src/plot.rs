@@ -21,7 +21,8 @@ pub type Curve<'a> = (&'a str, Vec<(f64, f64)>);
 /// ```
 ///
 /// # Errors
-/// [`Error::Io`] naming `path` if no point is finite or the file cannot be written.
+/// [`Error::NothingToPlot`] naming the figure if no point is finite (nothing is written);
+/// [`Error::OutputFile`] naming `path` if the file cannot be written.
 pub fn line_chart(
     path: &Path,
     title: &str,
@@ -29,7 +30,7 @@ pub fn line_chart(
     y_label: &str,
     curves: &[Curve<'_>],
 ) -> Result<(), Error> {
-    let err = |e: &dyn std::fmt::Display| Error::Io {
+    let err = |e: &dyn std::fmt::Display| Error::OutputFile {
         path: path.display().to_string(),
         message: e.to_string(),
     };
@@ -47,7 +48,14 @@ pub fn line_chart(
         y1 = y1.max(y);
     }
     if !(x0.is_finite() && y0.is_finite()) {
-        return Err(err(&"no finite point to plot"));
+        let points: usize = curves.iter().map(|c| c.1.len()).sum();
+        return Err(Error::NothingToPlot {
+            figure: title.to_string(),
+            reason: format!(
+                "none of the {points} points of its {} curve(s) has a finite x and y",
+                curves.len()
+            ),
+        });
     }
     if x1 <= x0 {
         x1 = x0 + 1.0;
@@ -118,8 +126,9 @@ pub fn line_chart(
 /// ```
 ///
 /// # Errors
-/// [`Error::Io`] naming `path` if no grid point has a positive frequency and a finite, non-zero
-/// receptance, or the file cannot be written.
+/// [`Error::NothingToPlot`] naming the figure if no grid point has a positive frequency and a
+/// finite, non-zero receptance (nothing is written); [`Error::OutputFile`] naming `path` if the
+/// file cannot be written.
 pub fn bode_plot(
     path: &Path,
     title: &str,
@@ -127,7 +136,7 @@ pub fn bode_plot(
     labels: &[&str],
     markers_hz: &[f64],
 ) -> Result<(), Error> {
-    let err = |e: &dyn std::fmt::Display| Error::Io {
+    let err = |e: &dyn std::fmt::Display| Error::OutputFile {
         path: path.display().to_string(),
         message: e.to_string(),
     };
@@ -155,9 +164,14 @@ pub fn bode_plot(
     let magnitudes: Vec<(f64, f64)> = curves.iter().flat_map(|c| c.1.iter().copied()).collect();
     let phases: Vec<(f64, f64)> = curves.iter().flat_map(|c| c.2.iter().copied()).collect();
     if magnitudes.is_empty() {
-        return Err(err(
-            &"no grid point with a positive frequency and a finite receptance",
-        ));
+        return Err(Error::NothingToPlot {
+            figure: title.to_string(),
+            reason: format!(
+                "none of the {} grid points has a positive frequency and a finite, non-zero \
+                 receptance",
+                hz.len()
+            ),
+        });
     }
     let span = |v: &mut dyn Iterator<Item = f64>| {
         v.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
@@ -260,7 +274,8 @@ mod tests {
         assert!(svg.starts_with("<svg") && svg.contains("Root") && svg.contains("sqrt"));
         let _ = std::fs::remove_file(&path);
         let e = line_chart(&path, "x", "x", "y", &[("nan", vec![(f64::NAN, 1.0)])]).unwrap_err();
-        assert!(matches!(e, Error::Io { .. }));
+        assert!(matches!(e, Error::NothingToPlot { .. }), "{e:?}");
+        assert!(e.to_string().contains("none of the 1 points"), "{e}");
     }
 
     #[test]
@@ -290,7 +305,7 @@ mod tests {
         let at_rest = lin.frequency_response(0, &[0], &[0.0]).unwrap();
         assert!(matches!(
             bode_plot(&path, "x", &at_rest, &[], &[]),
-            Err(Error::Io { .. })
+            Err(Error::NothingToPlot { .. })
         ));
     }
 }

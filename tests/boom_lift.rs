@@ -435,11 +435,11 @@ fn parameters_round_trip_through_toml_and_bad_files_are_named() {
     assert_eq!(BoomLiftParams::from_toml(&text, "x.toml").unwrap(), p);
     let unknown = text.replace("gravity =", "gravityy =");
     match BoomLiftParams::from_toml(&unknown, "x.toml") {
-        Err(Error::Config { location, message }) => {
+        Err(Error::ParameterFile { location, message }) => {
             assert_eq!(location, "x.toml");
             assert!(message.contains("gravityy"), "{message}");
         }
-        other => panic!("expected Config, got {other:?}"),
+        other => panic!("expected ParameterFile, got {other:?}"),
     }
     let negative = text.replace("area = 0.02", "area = -0.02");
     assert!(negative != text);

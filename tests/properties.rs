@@ -1085,7 +1085,7 @@ const WORK_BOUND: f64 = 1e-8;
 /// tightened), and the check is sensitive: the same balance with the brake's work left out
 /// misses by orders of magnitude more.
 #[test]
-fn work_energy_residual_follows_the_tolerance() -> Result<(), lagrangian::Error> {
+fn work_energy_residual_follows_the_tolerance() -> Result<(), Box<dyn std::error::Error>> {
     let (drive, brake, stops) = scenario(8.0, 3.0);
     let mut p = DoublePendulum::conservative(1.5, 1.0, 1.2, 0.8);
     p.c1 = 0.3;
@@ -1100,12 +1100,8 @@ fn work_energy_residual_follows_the_tolerance() -> Result<(), lagrangian::Error>
     for tol in [1e-6, 1e-8, 1e-10] {
         let sol = dopri5(tol).solve(&SecondOrder::new(&p), &problem)?;
         let (res, drive_work, dissipated, scale) =
-            work_energy_balance(&p, &sol, run_energy_scale(&p, &sol)).map_err(|e| {
-                lagrangian::Error::Config {
-                    location: "work_energy_balance".into(),
-                    message: e.to_string(),
-                }
-            })?;
+            work_energy_balance(&p, &sol, run_energy_scale(&p, &sol))
+                .map_err(|e| format!("work_energy_balance: {e}"))?;
         eprintln!(
             "[figure] work-energy, double pendulum scenario, tol {tol:e}: residual {res:.3e} \
              (drive+brake work {drive_work:.4} J, dissipated {dissipated:.4} J, {} steps)",

@@ -7,14 +7,70 @@
 //! README's commands regenerate); a folder given with `--out`, and a `--write-params` file, are
 //! never overwritten without `--force`.
 
-use lagrangian::Error;
+use std::fmt;
 use std::path::Path;
 
-fn refused(message: String) -> Error {
-    Error::Config {
-        location: "command line".into(),
-        message,
+/// What stops a model example: an error of the library, or one of the example's own (its
+/// command line, its output folder and the files it writes itself, such as summary.json). The
+/// library's [`lagrangian::Error`] has no variant for these: they are the application's concern.
+#[derive(Debug)]
+pub enum AppError {
+    /// From the library: a bad parameter or parameter file, a failed run, a figure or CSV file
+    /// that could not be written.
+    Lagrangian(lagrangian::Error),
+    /// The command line was refused before anything ran (results would be overwritten).
+    CommandLine(String),
+    /// A folder or file of the example's own could not be created or written.
+    File {
+        /// The path involved.
+        path: String,
+        /// The operating system's (or the JSON encoder's) message, and what to do.
+        message: String,
+    },
+}
+
+impl AppError {
+    /// A failure to create or write `path`.
+    pub fn file(path: &Path, e: impl fmt::Display) -> Self {
+        AppError::File {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        }
     }
+}
+
+impl fmt::Display for AppError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            AppError::Lagrangian(e) => write!(f, "{e}"),
+            AppError::CommandLine(message) => write!(f, "command line: {message}"),
+            AppError::File { path, message } => write!(f, "{path}: {message}"),
+        }
+    }
+}
+
+impl std::error::Error for AppError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            AppError::Lagrangian(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+impl From<lagrangian::Error> for AppError {
+    fn from(e: lagrangian::Error) -> Self {
+        AppError::Lagrangian(e)
+    }
+}
+
+/// Writes `text` to `path`, a file of the example's own.
+pub fn write_file(path: &Path, text: &str) -> Result<(), AppError> {
+    std::fs::write(path, text).map_err(|e| AppError::file(path, e))
+}
+
+fn refused(message: String) -> AppError {
+    AppError::CommandLine(message)
 }
 
 /// Creates `dir` if needed and writes (then removes) a probe file in it, so that an unusable
@@ -22,14 +78,15 @@ fn refused(message: String) -> Error {
 /// a folder that already holds results: entries whose file name `is_result` accepts.
 ///
 /// # Errors
-/// [`Error::Io`] naming `dir` if it cannot be created or written; [`Error::Config`] listing the
-/// results found if `dir` holds some and `replace` is false.
+/// [`AppError::File`] naming `dir` if it cannot be created or written;
+/// [`AppError::CommandLine`] listing the results found if `dir` holds some and `replace` is
+/// false.
 pub fn prepare_out_dir(
     dir: &Path,
     replace: bool,
     is_result: fn(&str) -> bool,
-) -> Result<(), Error> {
-    let io = |what: &str, e: std::io::Error| Error::Io {
+) -> Result<(), AppError> {
+    let io = |what: &str, e: std::io::Error| AppError::File {
         path: dir.display().to_string(),
         message: format!("{what} ({e}); choose another --out"),
     };
@@ -66,8 +123,8 @@ pub fn prepare_out_dir(
 /// Refuses to replace an existing `path` (the `--write-params` file) unless `replace`.
 ///
 /// # Errors
-/// [`Error::Config`] naming `path` if it exists and `replace` is false.
-pub fn check_new_file(path: &Path, replace: bool) -> Result<(), Error> {
+/// [`AppError::CommandLine`] naming `path` if it exists and `replace` is false.
+pub fn check_new_file(path: &Path, replace: bool) -> Result<(), AppError> {
     if !replace && path.exists() {
         return Err(refused(format!(
             "`--write-params {}`: the file exists; pass --force to overwrite it, or choose \

@@ -471,11 +471,11 @@ impl BoomLiftParams {
     /// ```
     ///
     /// # Errors
-    /// [`Error::Config`] naming `location` and the key (syntax, unknown key, wrong type);
+    /// [`Error::ParameterFile`] naming `location` and the key (syntax, unknown key, wrong type);
     /// [`Error::InvalidParameter`] from [`validate`](Self::validate).
     #[cfg(feature = "io")]
     pub fn from_toml(text: &str, location: &str) -> Result<Self, Error> {
-        let config = |message: String| Error::Config {
+        let config = |message: String| Error::ParameterFile {
             location: location.to_string(),
             message,
         };
@@ -493,10 +493,10 @@ impl BoomLiftParams {
     /// The parameters as TOML text, every key commented with its meaning and unit.
     ///
     /// # Errors
-    /// [`Error::Config`] if serialisation fails (it does not for finite values).
+    /// [`Error::ParameterFile`] if serialisation fails (it does not for finite values).
     #[cfg(feature = "io")]
     pub fn to_toml(&self) -> Result<String, Error> {
-        let plain = toml::to_string(self).map_err(|e| Error::Config {
+        let plain = toml::to_string(self).map_err(|e| Error::ParameterFile {
             location: "BoomLiftParams".to_string(),
             message: e.to_string(),
         })?;

@@ -2,7 +2,7 @@
 //!
 //! A file has two optional tables, `[params]` (any field of [`PilePressParams`]) and
 //! `[scenario]` (any field of [`Scenario`]); every key that is given overrides the default, and
-//! an unknown key or a value of the wrong type is an [`Error::Config`] naming it. The values are
+//! an unknown key or a value of the wrong type is an [`Error::ParameterFile`] naming it. The values are
 //! then checked as by [`PilePress::new`](super::PilePress::new).
 //!
 //! ```
@@ -35,10 +35,10 @@ pub struct PilePressConfig {
 /// Parses TOML text (`location` names it in errors) and validates the result.
 ///
 /// # Errors
-/// [`Error::Config`] for a syntax error, an unknown key or a wrong type (the message names the
+/// [`Error::ParameterFile`] for a syntax error, an unknown key or a wrong type (the message names the
 /// key); [`Error::InvalidParameter`] for a value out of its physical range.
 pub fn parse_config(text: &str, location: &str) -> Result<PilePressConfig, Error> {
-    let c: PilePressConfig = toml::from_str(text).map_err(|e| Error::Config {
+    let c: PilePressConfig = toml::from_str(text).map_err(|e| Error::ParameterFile {
         location: location.to_string(),
         message: e.to_string(),
     })?;
@@ -50,11 +50,12 @@ pub fn parse_config(text: &str, location: &str) -> Result<PilePressConfig, Error
 /// Reads and parses a parameter file.
 ///
 /// # Errors
-/// [`Error::Io`] if the file cannot be read; otherwise as [`parse_config`].
+/// [`Error::ParameterFile`] naming `path` if the file cannot be read; otherwise as
+/// [`parse_config`].
 pub fn read_config(path: &std::path::Path) -> Result<PilePressConfig, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
+    let text = std::fs::read_to_string(path).map_err(|e| Error::ParameterFile {
+        location: path.display().to_string(),
+        message: format!("cannot be read ({e})"),
     })?;
     parse_config(&text, &path.display().to_string())
 }
@@ -182,9 +183,9 @@ const KEY_DOCS: &[(&str, &str)] = &[
 /// The full defaults as a TOML file, every key commented with its unit and source.
 ///
 /// # Errors
-/// [`Error::Config`] if serialisation fails (it does not for the defaults).
+/// [`Error::ParameterFile`] if serialisation fails (it does not for the defaults).
 pub fn defaults_toml() -> Result<String, Error> {
-    let text = toml::to_string(&PilePressConfig::default()).map_err(|e| Error::Config {
+    let text = toml::to_string(&PilePressConfig::default()).map_err(|e| Error::ParameterFile {
         location: "defaults".into(),
         message: e.to_string(),
     })?;
