@@ -72,8 +72,8 @@ mod app {
     use lagrangian::models::boom_lift::scenario::{self, Method, RunOptions, ScenarioRun};
     use lagrangian::models::boom_lift::{BoomLift, BoomLiftParams, BoomLiftSample};
     use lagrangian::models::SimulationFailure;
+    use lagrangian::output::{Coordinate, CsvTable, Derivative, RunMetadata, SolverMetadata};
     use lagrangian::Error;
-    use std::fmt::Write as _;
     use std::path::{Path, PathBuf};
 
     fn io_err(path: &Path, e: impl std::fmt::Display) -> AppError {
@@ -263,10 +263,30 @@ mod app {
             }
         };
         let lift = model.lift();
+        // The effective parameters and when the run started; the solver is the one that ran.
+        let solver_metadata = |method: &str| {
+            let o = RunOptions::default();
+            SolverMetadata {
+                method: method.into(),
+                rtol: o.rtol,
+                atol: o.atol,
+                max_step_s: Some(o.max_step),
+            }
+        };
+        let mut metadata = RunMetadata::now(
+            solver_metadata(if solver == SolverChoice::Rodas4 {
+                "Rodas4"
+            } else {
+                "Dopri5"
+            }),
+            params_file.as_deref(),
+            lift.params(),
+        );
         let (run, method) = match simulate(&model, solver) {
             Ok(run) => run,
-            Err(f) => return Err(write_failure(&out, &f.partial, f.error).into()),
+            Err(f) => return Err(write_failure(&out, &f.partial, f.error, &metadata).into()),
         };
+        metadata.solver = solver_metadata(method);
         let s = &run.summary;
 
         let st = lift.static_state();
@@ -348,6 +368,7 @@ mod app {
         write_csv(&out.join("boom_lift.csv"), &run.samples)?;
         let json = serde_json::json!({
             "model": "lagrangian::models::boom_lift (JLG 660SJ, seed 001)",
+            "metadata": metadata,
             "parameters": params_file.as_ref().map_or("jlg_660sj".to_string(), |f| f.display().to_string()),
             "summary": s,
             "static_state": {
@@ -555,7 +576,12 @@ mod app {
 
     /// On a failed run or summary: writes what was computed (the CSV up to the failure and a
     /// summary.json with the error) and returns the error, for a non-zero exit.
-    fn write_failure(out: &Path, samples: &[BoomLiftSample], error: Error) -> Error {
+    fn write_failure(
+        out: &Path,
+        samples: &[BoomLiftSample],
+        error: Error,
+        metadata: &RunMetadata<&BoomLiftParams>,
+    ) -> Error {
         let written = std::fs::create_dir_all(out)
             .map_err(|e| io_err(out, e))
             .and_then(|()| Ok(write_csv(&out.join("boom_lift.csv"), samples)?))
@@ -565,6 +591,7 @@ mod app {
                     "t_error_s": error.time(),
                     "t_reached_s": samples.last().map(|s| s.t),
                     "samples": samples.len(),
+                    "metadata": metadata,
                 });
                 let path = out.join("summary.json");
                 let text = serde_json::to_string_pretty(&json).map_err(|e| io_err(&path, e))?;
@@ -581,70 +608,58 @@ mod app {
         error
     }
 
-    fn write_csv(path: &Path, samples: &[BoomLiftSample]) -> Result<(), AppError> {
-        let mut text = String::from(
-            "t_s,theta_rad,u_m,phi_rad,theta_dot_rad_s,u_dot_m_s,phi_dot_rad_s,cyl_length_m,\
-             cyl_stroke_m,piston_velocity_m_s,cyl_force_N,cyl_pressure_Pa,platform_x_m,\
-             platform_y_m,platform_vx_m_s,platform_vy_m_s,platform_ax_m_s2,platform_ay_m_s2,\
-             platform_vy_rigid_m_s,boom_omega_rad_s,front_Fx_N,front_Fy_N,front_Tz_Nm,rear_Fx_N,\
-             rear_Fy_N,rear_Tz_Nm,front_clamp_Fx_N,front_clamp_Fy_N,front_clamp_Tz_Nm,\
-             turntable_Fx_N,turntable_Fy_N,turntable_Tz_Nm,boom_root_Fx_N,boom_root_Fy_N,\
-             boom_root_Tz_Nm,pivot_pin_Fx_N,pivot_pin_Fy_N,cyl_pin_Fx_N,cyl_pin_Fy_N,sum_m_ax_N,\
-             sum_m_ay_N,ne_res_theta_Nm,ne_res_u_N,ne_res_phi_Nm\n",
-        );
-        for s in samples {
-            let v = [
-                s.t,
-                s.q[0],
-                s.q[1],
-                s.q[2],
-                s.qd[0],
-                s.qd[1],
-                s.qd[2],
-                s.cylinder.length,
-                s.cylinder.stroke,
-                s.cylinder.velocity,
-                s.cylinder.force,
-                s.cylinder.pressure,
-                s.platform_position[0],
-                s.platform_position[1],
-                s.platform_velocity[0],
-                s.platform_velocity[1],
-                s.platform_acceleration[0],
-                s.platform_acceleration[1],
-                s.platform_vy_rigid,
-                s.boom_angular_velocity,
-                s.front_wheels.fx,
-                s.front_wheels.fy,
-                s.front_wheels.tz,
-                s.rear_wheels.fx,
-                s.rear_wheels.fy,
-                s.rear_wheels.tz,
-                s.front_clamp.fx,
-                s.front_clamp.fy,
-                s.front_clamp.tz,
-                s.turntable_joint.fx,
-                s.turntable_joint.fy,
-                s.turntable_joint.tz,
-                s.boom_root.fx,
-                s.boom_root.fy,
-                s.boom_root.tz,
-                s.pivot_pin[0],
-                s.pivot_pin[1],
-                s.cylinder_pin[0],
-                s.cylinder_pin[1],
-                s.inertial_force[0],
-                s.inertial_force[1],
-                s.newton_euler_residual[0],
-                s.newton_euler_residual[1],
-                s.newton_euler_residual[2],
-            ];
-            for (i, x) in v.iter().enumerate() {
-                let sep = if i + 1 == v.len() { '\n' } else { ',' };
-                let _ = write!(text, "{x:.9e}{sep}");
-            }
+    /// The coordinates as the CSV header names them (`q1_theta_boom_luffing [rad]`, …), in
+    /// the order of `lagrangian::models::boom_lift::COORDINATE_NAMES`.
+    const COORDINATES: [Coordinate; 3] = [
+        Coordinate::new("theta_boom_luffing", "rad"),
+        Coordinate::new("u_telescope", "m"),
+        Coordinate::new("phi_platform_tilt", "rad"),
+    ];
+
+    /// boom_lift.csv: every output at every sample; header and values from one column list.
+    fn write_csv(path: &Path, samples: &[BoomLiftSample]) -> Result<(), Error> {
+        type Wrench = fn(&BoomLiftSample) -> &lagrangian::models::boom_lift::Wrench;
+        let wrenches: [(&str, Wrench); 5] = [
+            ("front", |s| &s.front_wheels),
+            ("rear", |s| &s.rear_wheels),
+            ("front_clamp", |s| &s.front_clamp),
+            ("turntable", |s| &s.turntable_joint),
+            ("boom_root", |s| &s.boom_root),
+        ];
+        let mut table = CsvTable::<BoomLiftSample>::new()
+            .column("t", "s", |s| s.t)
+            .coordinates(&COORDINATES, Derivative::Position, |s, i| s.q[i])
+            .coordinates(&COORDINATES, Derivative::Velocity, |s, i| s.qd[i])
+            .column("cyl_length", "m", |s| s.cylinder.length)
+            .column("cyl_stroke", "m", |s| s.cylinder.stroke)
+            .column("piston_velocity", "m/s", |s| s.cylinder.velocity)
+            .column("cyl_force", "N", |s| s.cylinder.force)
+            .column("cyl_pressure", "Pa", |s| s.cylinder.pressure)
+            .column("platform_x", "m", |s| s.platform_position[0])
+            .column("platform_y", "m", |s| s.platform_position[1])
+            .column("platform_vx", "m/s", |s| s.platform_velocity[0])
+            .column("platform_vy", "m/s", |s| s.platform_velocity[1])
+            .column("platform_ax", "m/s^2", |s| s.platform_acceleration[0])
+            .column("platform_ay", "m/s^2", |s| s.platform_acceleration[1])
+            .column("platform_vy_rigid", "m/s", |s| s.platform_vy_rigid)
+            .column("boom_omega", "rad/s", |s| s.boom_angular_velocity);
+        for (name, w) in wrenches {
+            table = table
+                .column(format_args!("{name}_Fx"), "N", move |s| w(s).fx)
+                .column(format_args!("{name}_Fy"), "N", move |s| w(s).fy)
+                .column(format_args!("{name}_Tz"), "N*m", move |s| w(s).tz);
         }
-        std::fs::write(path, text).map_err(|e| io_err(path, e))
+        table
+            .column("pivot_pin_Fx", "N", |s| s.pivot_pin[0])
+            .column("pivot_pin_Fy", "N", |s| s.pivot_pin[1])
+            .column("cyl_pin_Fx", "N", |s| s.cylinder_pin[0])
+            .column("cyl_pin_Fy", "N", |s| s.cylinder_pin[1])
+            .column("sum_m_ax", "N", |s| s.inertial_force[0])
+            .column("sum_m_ay", "N", |s| s.inertial_force[1])
+            .column("ne_res_theta", "N*m", |s| s.newton_euler_residual[0])
+            .column("ne_res_u", "N", |s| s.newton_euler_residual[1])
+            .column("ne_res_phi", "N*m", |s| s.newton_euler_residual[2])
+            .write_file(path, samples)
     }
 
     type Series<'a> = (&'a str, Vec<f64>);

@@ -50,9 +50,10 @@ fn main() {
 #[cfg(all(feature = "plot", feature = "io"))]
 mod app {
     use super::cli::{write_file as write, AppError, ShaperChoice, SolverChoice};
-    use lagrangian::integrate::Rodas4;
+    use lagrangian::integrate::{Dopri5, Options, Rodas4};
     use lagrangian::models::pile_press::config::{defaults_toml, read_config, PilePressConfig};
     use lagrangian::models::pile_press::{PilePress, PilePressRun, Sample, Summary};
+    use lagrangian::output::{Coordinate, CsvTable, Derivative, RunMetadata, SolverMetadata};
     use lagrangian::Error;
     use std::fmt::Write as _;
     use std::path::{Path, PathBuf};
@@ -97,24 +98,43 @@ mod app {
         shaper: ShaperChoice,
     }
 
+    /// The integrators' settings `(rtol, atol, max_step)`, as run and as summary.json's
+    /// `metadata.solver` records them: Dopri5 as `PilePress::simulate` runs it.
+    const DOPRI5: (f64, f64, f64) = (1e-9, 1e-9, 0.01);
+    const RODAS4: (f64, f64, f64) = (1e-8, 1e-8, 0.01);
+
+    /// summary.json's record of the integrator `method` (`Dopri5` or `Rodas4`).
+    fn solver_metadata(method: &str) -> SolverMetadata {
+        let (rtol, atol, max_step) = if method == "Rodas4" { RODAS4 } else { DOPRI5 };
+        SolverMetadata {
+            method: method.into(),
+            rtol,
+            atol,
+            max_step_s: Some(max_step),
+        }
+    }
+
     /// The scenario with the chosen integrator; `auto` says on stdout when it switches.
     fn simulate(
         model: &PilePress,
         choice: SolverChoice,
     ) -> Result<(PilePressRun, &'static str), lagrangian::models::SimulationFailure<PilePressRun>>
     {
+        let options = |(rtol, atol, max_step): (f64, f64, f64)| {
+            Options::default().rtol(rtol).atol(atol).max_step(max_step)
+        };
         let rodas4 = || {
-            let options = Rodas4::default_options()
-                .rtol(1e-8)
-                .atol(1e-8)
-                .max_step(0.01);
-            let solver = Rodas4::new(options).expect("valid options");
+            let solver = Rodas4::new(options(RODAS4)).expect("valid options");
             model.simulate_with(&solver).map(|run| (run, "Rodas4"))
         };
+        let dopri5 = || {
+            let solver = Dopri5::new(options(DOPRI5)).expect("valid options");
+            model.simulate_with(&solver)
+        };
         match choice {
-            SolverChoice::Dopri5 => model.simulate().map(|run| (run, "Dopri5")),
+            SolverChoice::Dopri5 => dopri5().map(|run| (run, "Dopri5")),
             SolverChoice::Rodas4 => rodas4(),
-            SolverChoice::Auto => match model.simulate() {
+            SolverChoice::Auto => match dopri5() {
                 Ok(run) => match run.stats.stiffness_detected_at {
                     Some(t) => {
                         println!(
@@ -185,15 +205,31 @@ mod app {
         let model = PilePress::new(config.params, config.scenario)?;
         // What the summary needs is checked before running, not after.
         model.scenario().validate_summary()?;
+        // The effective parameters (the file's over the defaults) and when the run started;
+        // the solver is the one that ran, filled in below.
+        let effective = PilePressConfig {
+            params: model.params().clone(),
+            scenario: model.scenario().clone(),
+        };
+        let mut metadata = RunMetadata::now(
+            solver_metadata(if args.solver == SolverChoice::Rodas4 {
+                "Rodas4"
+            } else {
+                "Dopri5"
+            }),
+            args.params.as_deref(),
+            &effective,
+        );
         let started = std::time::Instant::now();
         let (run, solver) = match simulate(&model, args.solver) {
             Ok(run) => run,
-            Err(f) => return Err(write_failure(&args.out, &f.partial, f.error).into()),
+            Err(f) => return Err(write_failure(&args.out, &f.partial, f.error, &metadata).into()),
         };
+        metadata.solver = solver_metadata(solver);
         let elapsed = started.elapsed();
         let summary = match run.summary(&model) {
             Ok(s) => s,
-            Err(e) => return Err(write_failure(&args.out, &run, e).into()),
+            Err(e) => return Err(write_failure(&args.out, &run, e, &metadata).into()),
         };
         std::fs::create_dir_all(&args.out).map_err(|e| io_err(&args.out, e))?;
         let table = comparison(&model, &summary);
@@ -223,6 +259,11 @@ mod app {
         write_csv(&args.out.join("pile_press.csv"), &run)?;
         let mut top = serde_json::to_value(&summary)
             .map_err(|e| io_err(&args.out.join("summary.json"), e))?;
+        if let Some(t) = top.as_object_mut() {
+            let m = serde_json::to_value(&metadata)
+                .map_err(|e| io_err(&args.out.join("summary.json"), e))?;
+            t.insert("metadata".into(), m);
+        }
         if let Some(kind) = args.shaper.kind() {
             let shaping = shaping::compare(&args.out, &model, &run, kind)?;
             if let Some(t) = top.as_object_mut() {
@@ -241,7 +282,12 @@ mod app {
     /// On a failed run or summary: writes what was computed (the CSV up to the failure and a
     /// summary.json with the error) and returns the error, for a non-zero exit. A failure to
     /// write is reported besides, the run's error is the one returned.
-    fn write_failure(out: &Path, run: &PilePressRun, error: Error) -> Error {
+    fn write_failure(
+        out: &Path,
+        run: &PilePressRun,
+        error: Error,
+        metadata: &RunMetadata<&PilePressConfig>,
+    ) -> Error {
         let written = std::fs::create_dir_all(out)
             .map_err(|e| io_err(out, e))
             .and_then(|()| Ok(write_csv(&out.join("pile_press.csv"), run)?))
@@ -256,6 +302,7 @@ mod app {
                         "stage_failures": run.stats.stage_failures,
                         "rhs_evals": run.stats.rhs_evals,
                     },
+                    "metadata": metadata,
                 });
                 let path = out.join("summary.json");
                 let text = serde_json::to_string_pretty(&json).map_err(|e| io_err(&path, e))?;
@@ -685,38 +732,49 @@ mod app {
         o
     }
 
-    fn write_csv(path: &Path, run: &PilePressRun) -> Result<(), AppError> {
-        let mut o = String::with_capacity(run.samples.len() * 400);
-        o.push_str(
-            "t_s,q1_rad,q2_m,q3_rad,q4_rad,q5_rad,q6_rad,\
-             qd1_rad_s,qd2_m_s,qd3_rad_s,qd4_rad_s,qd5_rad_s,qd6_rad_s,\
-             qdd1_rad_s2,qdd2_m_s2,qdd3_rad_s2,qdd4_rad_s2,qdd5_rad_s2,qdd6_rad_s2,\
-             rope_fall_force_N,rope_fall_force_damped_N,hook_load_N,hoist_torque_Nm,slew_torque_Nm,\
-             X4_m,Y4_m,Z4_m,X4dd_m_s2,Y4dd_m_s2,Z4dd_m_s2,\
-             R1_N,R2_N,R3_N,R4_N,R1_dyn_N,R2_dyn_N,R3_dyn_N,R4_dyn_N,energy_J\n",
-        );
-        for s in &run.samples {
-            let mut v: Vec<f64> = vec![s.t];
-            v.extend(s.q.iter());
-            v.extend(s.qd.iter());
-            v.extend(s.qdd.iter());
-            v.extend([
-                s.rope_fall_force,
-                s.rope_fall_force_damped,
-                s.hook_load,
-                s.hoist_torque,
-                s.slew_torque,
-            ]);
-            v.extend(s.pile_position);
-            v.extend(s.pile_acceleration);
-            v.extend(s.footsteps);
-            v.extend(s.footsteps_dynamic);
-            v.push(s.energy);
-            let line: Vec<String> = v.iter().map(|x| format!("{x:.9e}")).collect();
-            o.push_str(&line.join(","));
-            o.push('\n');
+    /// The coordinates as the CSV header names them (`q3_sway_boom_plane [rad]`, …), in the
+    /// order of `lagrangian::models::pile_press::COORDINATE_NAMES`.
+    const COORDINATES: [Coordinate; 6] = [
+        Coordinate::new("hoist_motor", "rad"),
+        Coordinate::new("pile_lift", "m"),
+        Coordinate::new("sway_boom_plane", "rad"),
+        Coordinate::new("sway_across_boom_plane", "rad"),
+        Coordinate::new("slewing_motor", "rad"),
+        Coordinate::new("slew", "rad"),
+    ];
+
+    /// pile_press.csv: every output at every sample; header and values from one column list.
+    fn write_csv(path: &Path, run: &PilePressRun) -> Result<(), Error> {
+        let xyz = ["X4", "Y4", "Z4"];
+        let mut table = CsvTable::<Sample>::new()
+            .column("t", "s", |s| s.t)
+            .coordinates(&COORDINATES, Derivative::Position, |s, i| s.q[i])
+            .coordinates(&COORDINATES, Derivative::Velocity, |s, i| s.qd[i])
+            .coordinates(&COORDINATES, Derivative::Acceleration, |s, i| s.qdd[i])
+            .column("rope_fall_force", "N", |s| s.rope_fall_force)
+            .column("rope_fall_force_damped", "N", |s| s.rope_fall_force_damped)
+            .column("hook_load", "N", |s| s.hook_load)
+            .column("hoist_torque", "N*m", |s| s.hoist_torque)
+            .column("slew_torque", "N*m", |s| s.slew_torque);
+        for (j, x) in xyz.iter().enumerate() {
+            table = table.column(format_args!("pile_{x}"), "m", move |s| s.pile_position[j]);
         }
-        write(path, &o)
+        for (j, x) in xyz.iter().enumerate() {
+            table = table.column(format_args!("pile_{x}dd"), "m/s^2", move |s| {
+                s.pile_acceleration[j]
+            });
+        }
+        for j in 0..4 {
+            table = table.column(format_args!("R{}", j + 1), "N", move |s| s.footsteps[j]);
+        }
+        for j in 0..4 {
+            table = table.column(format_args!("R{}_dynamic", j + 1), "N", move |s| {
+                s.footsteps_dynamic[j]
+            });
+        }
+        table
+            .column("energy", "J", |s| s.energy)
+            .write_file(path, &run.samples)
     }
 
     type Series<'a> = (&'a str, Vec<(f64, f64)>);

@@ -47,6 +47,14 @@ type GradDirOf<S, const N: usize> = DualVec<Dual<S>, Const<N>>;
 /// `S` is the scalar of the state: `f64` for a right-hand side; a dual number over `q` or `q̇`
 /// when the linearisation ([`crate::linear`]) differentiates every term.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "io",
+    serde(bound(
+        serialize = "S: nalgebra::Scalar + serde::Serialize",
+        deserialize = "S: nalgebra::Scalar + serde::Deserialize<'de>"
+    ))
+)]
 pub struct EquationsOfMotion<const N: usize, S = f64> {
     /// `M = ∂²T/∂q̇²`, symmetric.
     pub mass_matrix: SMatrix<S, N, N>,
@@ -159,6 +167,7 @@ fn all_finite(values: &[f64]) -> bool {
 
 /// The energies at one state.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
 pub struct Energy {
     /// Kinetic energy `T` (J).
     pub kinetic: f64,
@@ -174,6 +183,7 @@ pub struct Energy {
 /// The terms of the power balance `dh/dt = Q·q̇ − ∂Φ/∂q̇·q̇ − ∂L/∂t` at one state, with
 /// `h` Jacobi's energy function and `L = T − U`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
 pub struct PowerBalance {
     /// `dh/dt` along the motion, from a directional derivative of `h` along `(1, q̇, q̈)` (W).
     pub energy_rate: f64,

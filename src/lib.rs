@@ -70,6 +70,8 @@ pub mod kinematics;
 mod lagrangian;
 pub mod linear;
 pub mod models;
+#[cfg(feature = "io")]
+pub mod output;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod shaping;
