@@ -9,8 +9,163 @@ use std::path::Path;
 /// A named curve: its legend label and its `(x, y)` points.
 pub type Curve<'a> = (&'a str, Vec<(f64, f64)>);
 
+/// The Okabe–Ito palette (Okabe & Ito 2008, "Color Universal Design"), distinguishable with
+/// every common colour-vision deficiency, in the order the curves take it: blue, vermillion,
+/// bluish green, reddish purple, orange, sky blue, yellow. Black is kept for the paper's
+/// values.
+pub const PALETTE: [RGBColor; 7] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(240, 228, 66),
+];
+
+/// Font sizes in pixels, for figures read at a normal page width.
+const TITLE_FONT: u32 = 26;
+const LABEL_FONT: u32 = 22;
+const TICK_FONT: u32 = 18;
+const LEGEND_FONT: u32 = 18;
+
+/// A value that a paper gives, drawn in black over the curves of
+/// [`line_chart_with_references`] and named in the legend.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Reference<'a> {
+    /// Points the paper gives (a table's entries, a peak and its time), drawn as open circles,
+    /// filled with the colour of curve `like` when they belong to that curve.
+    Points {
+        /// The legend label, e.g. "paper, Table 1".
+        label: &'a str,
+        /// The `(x, y)` points; non-finite ones are skipped.
+        points: Vec<(f64, f64)>,
+        /// The index in `curves` of the curve they belong to, if any.
+        like: Option<usize>,
+    },
+    /// A level the paper gives (a plateau, a maximum, a mean), drawn as a dashed horizontal
+    /// line over `x` (`None`: the whole axis).
+    Level {
+        /// The legend label, e.g. "paper: F_max = 9354.8 N".
+        label: &'a str,
+        /// The level.
+        y: f64,
+        /// Where it holds, `(from, to)`.
+        x: Option<(f64, f64)>,
+    },
+}
+
+/// How an axis shows its numbers: the label with a common scale in its unit (`F [kN]`, or
+/// `q [1e-4 m³/s]` where the unit takes no SI prefix), and tick labels of the scaled values
+/// with as many decimals as the tick spacing needs (never `1900000.0`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AxisFormat {
+    /// The axis label, with the scale folded into its unit.
+    pub label: String,
+    /// The values are divided by this before they are printed.
+    pub scale: f64,
+    /// Decimals of the scaled tick labels (trailing zeros are dropped).
+    pub decimals: usize,
+}
+
+/// The SI prefixes by power of ten.
+const PREFIXES: [(i32, &str); 8] = [
+    (-9, "n"),
+    (-6, "µ"),
+    (-3, "m"),
+    (3, "k"),
+    (6, "M"),
+    (9, "G"),
+    (12, "T"),
+    (0, ""),
+];
+
+impl AxisFormat {
+    /// The format of an axis labelled `label` (`name [unit]`) that spans `lo..hi` with about
+    /// `ticks` tick marks. Values of magnitude in `[0.01, 10⁴)` keep their unit; larger or
+    /// smaller ones are scaled by a power of ten: an SI prefix for units that take one (N, Pa,
+    /// J, W, m, s, rad, Hz, and their products and quotients: `N·m`, `m/s²`) unless the unit's
+    /// first symbol is raised to a power (`m³/s`), else `[1eE unit]`.
+    ///
+    /// ```
+    /// use lagrangian::plot::AxisFormat;
+    /// let f = AxisFormat::new("F [N]", 0.0, 1.9e6, 10);
+    /// assert_eq!((f.label.as_str(), f.tick(1.9e6).as_str()), ("F [MN]", "1.9"));
+    /// let q = AxisFormat::new("q [m³/s]", 0.0, 9e-4, 10);
+    /// assert_eq!((q.label.as_str(), q.tick(9e-4).as_str()), ("q [1e-4 m³/s]", "9"));
+    /// assert_eq!(AxisFormat::new("t [s]", 0.0, 45.0, 10).tick(22.5), "22.5");
+    /// ```
+    pub fn new(label: &str, lo: f64, hi: f64, ticks: usize) -> Self {
+        let big = lo.abs().max(hi.abs());
+        let exponent = if big.is_finite() && big > 0.0 && !(1e-2..1e4).contains(&big) {
+            big.log10().floor() as i32
+        } else {
+            0
+        };
+        let (label, scale) = if exponent == 0 {
+            (label.to_string(), 1.0)
+        } else {
+            Self::scaled_label(label, exponent)
+        };
+        let step = (hi - lo).abs() / scale / ticks.max(1) as f64;
+        let decimals = if step.is_finite() && step > 0.0 {
+            (1 - step.log10().floor() as i32).clamp(0, 12) as usize
+        } else {
+            2
+        };
+        AxisFormat {
+            label,
+            scale,
+            decimals,
+        }
+    }
+
+    fn scaled_label(label: &str, exponent: i32) -> (String, f64) {
+        let (name, unit) = match (label.rfind('['), label.ends_with(']')) {
+            (Some(i), true) => (label[..i].trim_end(), &label[i + 1..label.len() - 1]),
+            _ => (label, ""),
+        };
+        let first: String = unit
+            .chars()
+            .take_while(|c| c.is_ascii_alphabetic())
+            .collect();
+        let raised = unit[first.len()..]
+            .chars()
+            .next()
+            .is_some_and(|c| "²³^⁴".contains(c));
+        let prefixable =
+            ["N", "Pa", "J", "W", "m", "s", "rad", "Hz"].contains(&first.as_str()) && !raised;
+        if prefixable {
+            let e3 = 3 * exponent.div_euclid(3);
+            if let Some((e, p)) = PREFIXES.iter().find(|(e, _)| *e == e3) {
+                return (format!("{name} [{p}{unit}]"), 10f64.powi(*e));
+            }
+        }
+        let scale = 10f64.powi(exponent);
+        if unit.is_empty() {
+            (format!("{label} [×1e{exponent}]"), scale)
+        } else {
+            (format!("{name} [1e{exponent} {unit}]"), scale)
+        }
+    }
+
+    /// The tick label of `value`: scaled, rounded to [`decimals`](Self::decimals), trailing
+    /// zeros dropped, `-0` as `0`.
+    pub fn tick(&self, value: f64) -> String {
+        let mut s = format!("{:.*}", self.decimals, value / self.scale);
+        if s.contains('.') {
+            s.truncate(s.trim_end_matches('0').trim_end_matches('.').len());
+        }
+        if s == "-0" {
+            s = "0".into();
+        }
+        s
+    }
+}
+
 /// Writes an 900 × 500 SVG line chart of `curves` to `path`, with a legend when there is more
-/// than one curve. Non-finite points are skipped; the axes span the finite data.
+/// than one curve. Non-finite points are skipped; the axes span the finite data. As
+/// [`line_chart_with_references`] without references.
 ///
 /// ```no_run
 /// use lagrangian::plot::line_chart;
@@ -30,10 +185,13 @@ pub fn line_chart(
     y_label: &str,
     curves: &[Curve<'_>],
 ) -> Result<(), Error> {
-    let err = |e: &dyn std::fmt::Display| Error::OutputFile {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    };
+    line_chart_with_references(path, title, x_label, y_label, curves, &[])
+}
+
+/// The axes' spans `(x0, x1, y0, y1)`: the finite points of `curves`, widened by the
+/// references (so that a paper's value outside our curves still shows) and padded by 5 % in y;
+/// `None` if no point of `curves` is finite.
+fn bounds(curves: &[Curve<'_>], references: &[Reference<'_>]) -> Option<(f64, f64, f64, f64)> {
     let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
@@ -48,14 +206,24 @@ pub fn line_chart(
         y1 = y1.max(y);
     }
     if !(x0.is_finite() && y0.is_finite()) {
-        let points: usize = curves.iter().map(|c| c.1.len()).sum();
-        return Err(Error::NothingToPlot {
-            figure: title.to_string(),
-            reason: format!(
-                "none of the {points} points of its {} curve(s) has a finite x and y",
-                curves.len()
-            ),
-        });
+        return None;
+    }
+    for r in references {
+        match r {
+            Reference::Points { points, .. } => {
+                for &(x, y) in points.iter().filter(finite) {
+                    x0 = x0.min(x);
+                    x1 = x1.max(x);
+                    y0 = y0.min(y);
+                    y1 = y1.max(y);
+                }
+            }
+            Reference::Level { y, .. } if y.is_finite() => {
+                y0 = y0.min(*y);
+                y1 = y1.max(*y);
+            }
+            Reference::Level { .. } => {}
+        }
     }
     if x1 <= x0 {
         x1 = x0 + 1.0;
@@ -66,24 +234,78 @@ pub fn line_chart(
     } else {
         0.5 * y0.abs().max(1e-9)
     };
+    Some((x0, x1, y0 - pad, y1 + pad))
+}
+
+/// Writes an 900 × 500 SVG line chart of `curves` to `path`, with the paper's values
+/// `references` drawn over them in black (open circles for points, dashed lines for levels),
+/// and a legend when there is more than one curve or any reference. Curves take the
+/// [`PALETTE`]; axes are labelled as [`AxisFormat`] says. Non-finite points are skipped; the
+/// axes span the finite data and the references.
+///
+/// ```no_run
+/// use lagrangian::plot::{line_chart_with_references, Reference};
+/// let curve: Vec<(f64, f64)> = (0..=100).map(|i| (i as f64 * 0.1, 9000.0 + 300.0 * (i as f64).sin())).collect();
+/// line_chart_with_references(
+///     "force.svg".as_ref(), "Rope force", "t [s]", "F [N]", &[("ours", curve)],
+///     &[Reference::Level { label: "paper: F_max", y: 9354.8, x: Some((0.0, 10.0)) }],
+/// )?;
+/// # Ok::<(), lagrangian::Error>(())
+/// ```
+///
+/// # Errors
+/// [`Error::NothingToPlot`] naming the figure if no point of the curves is finite (nothing is
+/// written); [`Error::OutputFile`] naming `path` if the file cannot be written.
+pub fn line_chart_with_references(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    curves: &[Curve<'_>],
+    references: &[Reference<'_>],
+) -> Result<(), Error> {
+    let err = |e: &dyn std::fmt::Display| Error::OutputFile {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    };
+    let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let Some((x0, x1, y0, y1)) = bounds(curves, references) else {
+        let points: usize = curves.iter().map(|c| c.1.len()).sum();
+        return Err(Error::NothingToPlot {
+            figure: title.to_string(),
+            reason: format!(
+                "none of the {points} points of its {} curve(s) has a finite x and y",
+                curves.len()
+            ),
+        });
+    };
+    let xf = AxisFormat::new(x_label, x0, x1, 10);
+    let yf = AxisFormat::new(y_label, y0, y1, 10);
     let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 20))
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(80)
-        .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
+        .caption(title, ("sans-serif", TITLE_FONT))
+        .margin(12)
+        .x_label_area_size(56)
+        .y_label_area_size(96)
+        .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| err(&e))?;
     chart
         .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
+        .x_labels(10)
+        .y_labels(10)
+        .x_desc(xf.label.as_str())
+        .y_desc(yf.label.as_str())
+        .x_label_formatter(&|v| xf.tick(*v))
+        .y_label_formatter(&|v| yf.tick(*v))
+        .axis_desc_style(("sans-serif", LABEL_FONT))
+        .label_style(("sans-serif", TICK_FONT))
+        .light_line_style(BLACK.mix(0.05))
+        .bold_line_style(BLACK.mix(0.15))
         .draw()
         .map_err(|e| err(&e))?;
-    let colours = [BLUE, RED, GREEN, MAGENTA, BLACK];
     for (i, (name, data)) in curves.iter().enumerate() {
-        let c = colours[i % colours.len()];
+        let c = PALETTE[i % PALETTE.len()];
         chart
             .draw_series(LineSeries::new(
                 data.iter().filter(finite).copied(),
@@ -91,12 +313,59 @@ pub fn line_chart(
             ))
             .map_err(|e| err(&e))?
             .label(*name)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3)));
     }
-    if curves.len() > 1 {
+    for r in references {
+        match r {
+            Reference::Points {
+                label,
+                points,
+                like,
+            } => {
+                let fill = like.map(|i| PALETTE[i % PALETTE.len()]);
+                let marker = move |p: (f64, f64)| -> Vec<Circle<(f64, f64), u32>> {
+                    let mut m = Vec::with_capacity(2);
+                    if let Some(f) = fill {
+                        m.push(Circle::new(p, 6, f.filled()));
+                    }
+                    m.push(Circle::new(p, 7, BLACK.stroke_width(2)));
+                    m
+                };
+                chart
+                    .draw_series(points.iter().filter(finite).flat_map(|&p| marker(p)))
+                    .map_err(|e| err(&e))?
+                    .label(*label)
+                    .legend(move |(x, y)| {
+                        EmptyElement::at((x + 12, y))
+                            + Circle::new((0, 0), 6, fill.unwrap_or(WHITE).filled())
+                            + Circle::new((0, 0), 7, BLACK.stroke_width(2))
+                    });
+            }
+            Reference::Level { label, y, x } => {
+                let (a, b) = x.unwrap_or((x0, x1));
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        vec![(a.max(x0), *y), (b.min(x1), *y)],
+                        10,
+                        6,
+                        BLACK.stroke_width(2),
+                    ))
+                    .map_err(|e| err(&e))?
+                    .label(*label)
+                    .legend(|(x, y)| {
+                        EmptyElement::at((x, y))
+                            + PathElement::new(vec![(0, 0), (10, 0)], BLACK.stroke_width(2))
+                            + PathElement::new(vec![(14, 0), (24, 0)], BLACK.stroke_width(2))
+                    });
+            }
+        }
+    }
+    if curves.len() > 1 || !references.is_empty() {
         chart
             .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
+            .label_font(("sans-serif", LEGEND_FONT))
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .draw()
             .map_err(|e| err(&e))?;
@@ -195,10 +464,10 @@ pub fn bode_plot(
     let root = SVGBackend::new(path, (900, 700)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let root = root
-        .titled(title, ("sans-serif", 20))
+        .titled(title, ("sans-serif", TITLE_FONT))
         .map_err(|e| err(&e))?;
     let (upper, lower) = root.split_vertically(350);
-    let colours = [BLUE, RED, GREEN, MAGENTA, BLACK];
+    let colours = PALETTE;
     let markers: Vec<f64> = markers_hz
         .iter()
         .copied()
@@ -209,15 +478,25 @@ pub fn bode_plot(
         (1, &lower, (p0, p1), "phase [deg]"),
     ] {
         let mut chart = ChartBuilder::on(area)
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(80)
+            .margin(12)
+            .x_label_area_size(56)
+            .y_label_area_size(96)
             .build_cartesian_2d((f0..f1).log_scale(), y0..y1)
             .map_err(|e| err(&e))?;
+        let yf = AxisFormat::new(y_label, y0, y1, 10);
         chart
             .configure_mesh()
             .x_desc("f [Hz]")
-            .y_desc(y_label)
+            .y_desc(yf.label.as_str())
+            .y_label_formatter(&|v| yf.tick(*v))
+            .x_label_formatter(&|v| {
+                // A logarithmic axis spans decades: each tick with its own significant digits.
+                AxisFormat::new("", 0.0, *v, 100).tick(*v)
+            })
+            .axis_desc_style(("sans-serif", LABEL_FONT))
+            .label_style(("sans-serif", TICK_FONT))
+            .light_line_style(BLACK.mix(0.05))
+            .bold_line_style(BLACK.mix(0.15))
             .draw()
             .map_err(|e| err(&e))?;
         for &f in &markers {
@@ -240,11 +519,14 @@ pub fn bode_plot(
                 ))
                 .map_err(|e| err(&e))?
                 .label(c.0.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3))
+                });
         }
         if panel == 0 && curves.len() > 1 {
             chart
                 .configure_series_labels()
+                .label_font(("sans-serif", LEGEND_FONT))
                 .background_style(WHITE.mix(0.8))
                 .border_style(BLACK)
                 .draw()
@@ -257,6 +539,82 @@ pub fn bode_plot(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn axes_show_si_prefixes_or_a_power_of_ten_not_long_numbers() {
+        let f = |label: &str, lo: f64, hi: f64, v: f64| {
+            let a = AxisFormat::new(label, lo, hi, 8);
+            (a.label.clone(), a.tick(v))
+        };
+        let owned = |a: &str, b: &str| (a.to_string(), b.to_string());
+        assert_eq!(f("F [N]", 0.0, 1.9e6, 1.9e6), owned("F [MN]", "1.9"));
+        assert_eq!(f("F [N]", -1.4e5, 0.0, -1.32e5), owned("F [kN]", "-132"));
+        assert_eq!(f("T [N·m]", 0.0, 7.7e4, 7.7e4), owned("T [kN·m]", "77"));
+        assert_eq!(f("p [Pa]", 0.0, 8e6, 8e6), owned("p [MPa]", "8"));
+        assert_eq!(f("s [m]", 0.0, 2.5e-3, 2.5e-3), owned("s [mm]", "2.5"));
+        // Exactly 10⁴ is scaled, just below it is not.
+        assert_eq!(f("F [N]", 0.0, 1e4, 1e4), owned("F [kN]", "10"));
+        assert_eq!(f("F [N]", 0.0, 9354.8, 9354.8), owned("F [N]", "9355"));
+        // A unit whose first symbol is raised to a power takes no prefix (µm³ ≠ µ(m³)).
+        assert_eq!(f("q [m³/s]", 0.0, 9e-4, 9e-4), owned("q [1e-4 m³/s]", "9"));
+        assert_eq!(f("k", 0.0, 2e5, 2e5), owned("k [×1e5]", "2"));
+        // Small angles stay in rad, with the decimals the spacing needs and no trailing zeros.
+        assert_eq!(f("q3 [rad]", 0.0, 0.06, 0.025), owned("q3 [rad]", "0.025"));
+        assert_eq!(f("q3 [rad]", 0.0, 0.06, 0.05), owned("q3 [rad]", "0.05"));
+        assert_eq!(f("q3 [rad]", -0.06, 0.06, -1e-12), owned("q3 [rad]", "0"));
+        assert_eq!(f("t [s]", 0.0, 45.0, 20.0), owned("t [s]", "20"));
+    }
+
+    #[test]
+    fn references_are_drawn_and_named_in_the_legend() {
+        let path =
+            std::env::temp_dir().join(format!("lagrangian_plot_ref_{}.svg", std::process::id()));
+        let curve: Vec<(f64, f64)> = (0..50).map(|i| (i as f64, 7848.0 + i as f64)).collect();
+        line_chart_with_references(
+            &path,
+            "Rope force",
+            "t [s]",
+            "F [N]",
+            &[("ours", curve)],
+            &[
+                Reference::Level {
+                    label: "paper F_max",
+                    y: 9354.8,
+                    x: Some((0.0, 10.0)),
+                },
+                Reference::Points {
+                    label: "paper peak",
+                    points: vec![(0.4, 9353.0), (f64::NAN, 1.0)],
+                    like: Some(0),
+                },
+            ],
+        )
+        .unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        let _ = std::fs::remove_file(&path);
+        assert!(svg.contains("paper F_max") && svg.contains("paper peak"));
+        // The axes reach the paper's level above the curve and its point before the curve's
+        // start (the NaN point is skipped), padded by 5 % of the y span.
+        let level = |y| Reference::Level {
+            label: "",
+            y,
+            x: None,
+        };
+        let c = [("", vec![(1.0, 0.0), (2.0, 10.0)])];
+        let points = Reference::Points {
+            label: "",
+            points: vec![(0.5, 5.0), (f64::NAN, 1e9)],
+            like: None,
+        };
+        assert_eq!(
+            bounds(&c, &[level(20.0), points]),
+            Some((0.5, 2.0, -1.0, 21.0))
+        );
+        assert_eq!(bounds(&c, &[level(f64::NAN)]), Some((1.0, 2.0, -0.5, 10.5)));
+        assert_eq!(bounds(&[("", vec![(f64::NAN, 0.0)])], &[level(1.0)]), None);
+        // The first curve's colour (Okabe–Ito blue) is used, not plotters' pure blue.
+        assert!(svg.contains("#0072B2") && !svg.contains("#0000FF"));
+    }
 
     #[test]
     fn writes_an_svg_with_the_title_and_refuses_empty_data() {
