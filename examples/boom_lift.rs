@@ -73,6 +73,7 @@ mod app {
     use lagrangian::models::boom_lift::{BoomLift, BoomLiftParams, BoomLiftSample};
     use lagrangian::models::SimulationFailure;
     use lagrangian::output::{Coordinate, CsvTable, Derivative, RunMetadata, SolverMetadata};
+    use lagrangian::plot::Reference;
     use lagrangian::Error;
     use std::path::{Path, PathBuf};
 
@@ -670,12 +671,59 @@ mod app {
         y_label: &str,
         t: &[f64],
         series: &[Series<'_>],
+        paper: &[Reference<'_>],
     ) -> Result<(), Error> {
         let curves: Vec<lagrangian::plot::Curve<'_>> = series
             .iter()
             .map(|(name, y)| (*name, t.iter().copied().zip(y.iter().copied()).collect()))
             .collect();
-        lagrangian::plot::line_chart(path, title, "t [s]", y_label, &curves)
+        lagrangian::plot::line_chart_with_references(path, title, "t [s]", y_label, &curves, paper)
+    }
+
+    /// The values the paper gives for a figure (seed 001, section 4's text), drawn over our
+    /// curves. It gives the wheels' peaks as magnitudes (`|−1.32·10⁵| N`): they are drawn with
+    /// the sign of our curves' extreme, `series` being the figure's curves.
+    fn paper_values(figure: &str, series: &[Series<'_>]) -> Vec<Reference<'static>> {
+        let extreme = series
+            .iter()
+            .flat_map(|(_, y)| y.iter().copied())
+            .filter(|y| y.is_finite())
+            .fold(0.0_f64, |a, y| if y.abs() > a.abs() { y } else { a });
+        let signed = |v: f64| if extreme < 0.0 { -v } else { v };
+        let level = |label, y, x| Reference::Level { label, y, x };
+        match figure {
+            "fig04_flow.svg" => vec![Reference::Points {
+                label: "paper: 0.0009 m³/s to 12 s, 0 at 14 s",
+                points: vec![(0.0, 9e-4), (12.0, 9e-4), (14.0, 0.0)],
+                like: Some(0),
+            }],
+            "fig05_front_Fy.svg" => vec![level(
+                "paper: |F_y| max 132 kN at the start",
+                signed(1.32e5),
+                Some((0.0, 4.0)),
+            )],
+            "fig06_front_Tz.svg" => vec![
+                level(
+                    "paper: |T_z| max 77 kN·m at the start",
+                    signed(77_000.0),
+                    Some((0.0, 4.0)),
+                ),
+                level(
+                    "paper: |T_z| mean 55 kN·m",
+                    signed(55_000.0),
+                    Some((4.0, 12.0)),
+                ),
+            ],
+            "fig07_rear_Fy.svg" => vec![level(
+                "paper: |F_y| max 87 kN",
+                signed(87_000.0),
+                Some((0.0, 4.0)),
+            )],
+            "fig20_platform_vy.svg" => {
+                vec![level("paper: 0.25 m/s", 0.25, Some((4.0, 12.0)))]
+            }
+            _ => Vec::new(),
+        }
     }
 
     fn plots(out: &Path, lift: &BoomLift, s: &[BoomLiftSample]) -> Result<(), Error> {
@@ -808,7 +856,14 @@ mod app {
             ),
         ];
         for (file, title, label, series) in &figs {
-            plot(&out.join(file), title, label, &t, series)?;
+            plot(
+                &out.join(file),
+                title,
+                label,
+                &t,
+                series,
+                &paper_values(file, series),
+            )?;
         }
         Ok(())
     }

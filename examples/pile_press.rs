@@ -54,6 +54,7 @@ mod app {
     use lagrangian::models::pile_press::config::{defaults_toml, read_config, PilePressConfig};
     use lagrangian::models::pile_press::{PilePress, PilePressRun, Sample, Summary};
     use lagrangian::output::{Coordinate, CsvTable, Derivative, RunMetadata, SolverMetadata};
+    use lagrangian::plot::Reference;
     use lagrangian::Error;
     use std::fmt::Write as _;
     use std::path::{Path, PathBuf};
@@ -273,7 +274,7 @@ mod app {
         let json = serde_json::to_string_pretty(&top)
             .map_err(|e| io_err(&args.out.join("summary.json"), e))?;
         write(&args.out.join("summary.json"), &json)?;
-        plots(&args.out, &model, &run)?;
+        plots(&args.out, &model, &run, &summary)?;
         bode(&args.out, &model)?;
         println!("wrote {}", args.out.display());
         Ok(())
@@ -791,8 +792,55 @@ mod app {
         xlabel: &str,
         ylabel: &str,
         series: &[Series],
+        paper: &[Reference<'_>],
     ) -> Result<(), Error> {
-        lagrangian::plot::line_chart(path, title, xlabel, ylabel, series)
+        lagrangian::plot::line_chart_with_references(path, title, xlabel, ylabel, series, paper)
+    }
+
+    /// The values the paper gives for a figure (seed 000, section 2.3's text and Table 2),
+    /// drawn over our curves. The sways are amplitudes, drawn at ±.
+    fn paper_values(figure: &str) -> Vec<Reference<'static>> {
+        let level = |label, y, x| Reference::Level { label, y, x };
+        let at = |label, points: &[(f64, f64)]| Reference::Points {
+            label,
+            points: points.to_vec(),
+            like: None,
+        };
+        match figure {
+            "fig05_qd1" => vec![level("paper: steady 52.6 rad/s", 52.6, Some((4.0, 20.0)))],
+            "fig06_q2" => vec![at("paper: 3.5 m at 20 s", &[(20.0, 3.5)])],
+            "fig07_qd2" => vec![
+                level("paper: max 0.279 m/s", 0.279, Some((0.0, 5.0))),
+                level("paper: steady 0.162 m/s", 0.162, Some((5.0, 20.0))),
+            ],
+            "fig08_q3" => vec![at(
+                "paper: amplitude 0.052 rad at 15 s",
+                &[(15.0, 0.052), (15.0, -0.052)],
+            )],
+            "fig10_q4" => vec![at(
+                "paper: amplitude 0.042 rad at 27 s",
+                &[(27.0, 0.042), (27.0, -0.042)],
+            )],
+            "fig13_qd5" => vec![
+                at("paper: max 57.3 rad/s at 0.4 s", &[(0.4, 57.3)]),
+                level("paper: mean 51 rad/s", 51.0, None),
+            ],
+            "fig16_rope_force" => vec![
+                level("paper: max 9353 N at the start", 9353.0, Some((0.0, 5.0))),
+                level("paper: steady 7848 N", 7848.0, None),
+            ],
+            "fig20_rope_force_start" => vec![
+                level("paper, model: F_max 9354.8 N", 9354.8, None),
+                level("paper, measured: F_max 9224.7 N", 9224.7, None),
+                level("paper: F_mean 7848 N", 7848.0, None),
+            ],
+            "fig21_rope_force_slew_brake" => vec![
+                level("paper, model: F_max 8106 N", 8106.0, None),
+                level("paper, measured: F_max 8080.7 N", 8080.7, None),
+                level("paper: F_mean 7848 N", 7848.0, None),
+            ],
+            _ => Vec::new(),
+        }
     }
 
     /// The receptance from the slewing-motor torque (a force on q5) to the two sways q3, q4 and
@@ -827,7 +875,32 @@ mod app {
         )
     }
 
-    fn plots(dir: &Path, model: &PilePress, run: &PilePressRun) -> Result<(), Error> {
+    fn plots(
+        dir: &Path,
+        model: &PilePress,
+        run: &PilePressRun,
+        summary: &Summary,
+    ) -> Result<(), Error> {
+        // Table 1's forces at the entry and exit of each slewing sector, on the curve of their
+        // footstep.
+        let labels = ["R1 paper (Table 1)", "R2 paper", "R3 paper", "R4 paper"];
+        let table1: Vec<Reference<'_>> = (0..4)
+            .map(|j| Reference::Points {
+                label: labels[j],
+                points: summary
+                    .table1
+                    .iter()
+                    .filter(|r| r.footstep == j + 1)
+                    .flat_map(|r| {
+                        [
+                            (r.sector_deg[0], r.paper_n[0]),
+                            (r.sector_deg[1], r.paper_n[1]),
+                        ]
+                    })
+                    .collect(),
+                like: Some(j),
+            })
+            .collect();
         // Thin the samples for drawing (every 10th: 20 ms), keep the full data for the windows.
         let thin: Vec<&Sample> = run.samples.iter().step_by(10).collect();
         let ts = |f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> {
@@ -913,7 +986,8 @@ mod app {
                 title,
                 "t [s]",
                 ylabel,
-                &[("", ts(f.as_ref()))],
+                &[("ours", ts(f.as_ref()))],
+                &paper_values(name),
             )?;
         }
         plot(
@@ -925,6 +999,7 @@ mod app {
                 ("S1·Δl", ts(&|s| s.rope_fall_force)),
                 ("S1·Δl + K·Δl̇", ts(&|s| s.rope_fall_force_damped)),
             ],
+            &paper_values("fig16_rope_force"),
         )?;
         let by_angle = |j: usize, dynamic: bool| -> Vec<(f64, f64)> {
             let alpha = model.params().alpha;
@@ -953,6 +1028,7 @@ mod app {
                 ("R3", by_angle(2, false)),
                 ("R4", by_angle(3, false)),
             ],
+            &table1,
         )?;
         let window = |t0: f64, t1: f64| -> Vec<(f64, f64)> {
             run.samples
@@ -967,7 +1043,8 @@ mod app {
             "Fig. 20: rope-fall force when starting to lift and slew (0–10 s)",
             "t [s]",
             "F [N]",
-            &[("", window(0.0, 10.0))],
+            &[("ours", window(0.0, 10.0))],
+            &paper_values("fig20_rope_force_start"),
         )?;
         plot(
             &dir.join("fig21_rope_force_slew_brake.svg"),
@@ -975,9 +1052,10 @@ mod app {
             "t [s]",
             "F [N]",
             &[(
-                "",
+                "ours",
                 window(sc.slew_stop, (sc.slew_stop + 10.0).min(sc.t_end)),
             )],
+            &paper_values("fig21_rope_force_slew_brake"),
         )?;
         for j in 0..4 {
             plot(
@@ -989,6 +1067,7 @@ mod app {
                     ("eqs. 25–29", ts(&|s| s.footsteps[j])),
                     ("with pile inertia", ts(&|s| s.footsteps_dynamic[j])),
                 ],
+                &[],
             )?;
         }
         Ok(())

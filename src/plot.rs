@@ -188,6 +188,71 @@ pub fn line_chart(
     line_chart_with_references(path, title, x_label, y_label, curves, &[])
 }
 
+/// The dash patterns `(dash, gap)` in pixels of the paper's levels, in order.
+const DASHES: [(u32, u32); 3] = [(12, 6), (3, 4), (6, 10)];
+
+/// The corner of the plot where the legend hides the fewest points: the curves' points, the
+/// references' points and the levels' ends and middles, counted in a box of the legend's
+/// estimated size (in fractions of the plot area: 10 px a character of the longest label and
+/// 24 px a line, of about 780 × 380 px).
+fn legend_corner(
+    curves: &[Curve<'_>],
+    references: &[Reference<'_>],
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+) -> SeriesLabelPosition {
+    let labels = curves
+        .iter()
+        .map(|c| c.0)
+        .chain(references.iter().map(|r| match r {
+            Reference::Points { label, .. } | Reference::Level { label, .. } => *label,
+        }));
+    let (mut longest, mut lines) = (0usize, 0usize);
+    for l in labels {
+        longest = longest.max(l.chars().count());
+        lines += 1;
+    }
+    let w = ((longest * 10 + 60) as f64 / 780.0).min(1.0);
+    let h = ((lines * 24 + 16) as f64 / 380.0).min(1.0);
+    let mut points: Vec<(f64, f64)> = curves.iter().flat_map(|c| c.1.iter().copied()).collect();
+    for r in references {
+        match r {
+            Reference::Points { points: p, .. } => points.extend(p.iter().copied()),
+            Reference::Level { y, x, .. } => {
+                let (a, b) = x.unwrap_or((x0, x1));
+                points.extend((0..=8).map(|k| (a + (b - a) * k as f64 / 8.0, *y)));
+            }
+        }
+    }
+    let (sx, sy) = (x1 - x0, y1 - y0);
+    let hidden = |(right, upper): (bool, bool)| {
+        points
+            .iter()
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .filter(|(x, y)| {
+                let (u, v) = ((x - x0) / sx, (y - y0) / sy);
+                let in_x = if right { u >= 1.0 - w } else { u <= w };
+                let in_y = if upper { v >= 1.0 - h } else { v <= h };
+                in_x && in_y
+            })
+            .count()
+    };
+    // Upper right first, the usual place; another corner only if it hides fewer points.
+    let corners = [
+        ((true, true), SeriesLabelPosition::UpperRight),
+        ((false, true), SeriesLabelPosition::UpperLeft),
+        ((true, false), SeriesLabelPosition::LowerRight),
+        ((false, false), SeriesLabelPosition::LowerLeft),
+    ];
+    let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
+    for (corner, position) in corners {
+        let n = hidden(corner);
+        if n < best.0 {
+            best = (n, position);
+        }
+    }
+    best.1
+}
+
 /// The axes' spans `(x0, x1, y0, y1)`: the finite points of `curves`, widened by the
 /// references (so that a paper's value outside our curves still shows) and padded by 5 % in y;
 /// `None` if no point of `curves` is finite.
@@ -315,6 +380,7 @@ pub fn line_chart_with_references(
             .label(*name)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3)));
     }
+    let mut levels = 0;
     for r in references {
         match r {
             Reference::Points {
@@ -343,19 +409,25 @@ pub fn line_chart_with_references(
             }
             Reference::Level { label, y, x } => {
                 let (a, b) = x.unwrap_or((x0, x1));
+                // Each level its own dash pattern, so that several read apart in black.
+                let (dash, gap) = DASHES[levels % DASHES.len()];
+                levels += 1;
                 chart
                     .draw_series(DashedLineSeries::new(
                         vec![(a.max(x0), *y), (b.min(x1), *y)],
-                        10,
-                        6,
+                        dash,
+                        gap,
                         BLACK.stroke_width(2),
                     ))
                     .map_err(|e| err(&e))?
                     .label(*label)
-                    .legend(|(x, y)| {
-                        EmptyElement::at((x, y))
-                            + PathElement::new(vec![(0, 0), (10, 0)], BLACK.stroke_width(2))
-                            + PathElement::new(vec![(14, 0), (24, 0)], BLACK.stroke_width(2))
+                    .legend(move |(x, y)| {
+                        let seg = |k: u32| {
+                            let from = (k * (dash + gap)).min(24) as i32;
+                            let to = (k * (dash + gap) + dash).min(24) as i32;
+                            PathElement::new(vec![(from, 0), (to, 0)], BLACK.stroke_width(2))
+                        };
+                        EmptyElement::at((x, y)) + seg(0) + seg(1) + seg(2)
                     });
             }
         }
@@ -364,7 +436,7 @@ pub fn line_chart_with_references(
         chart
             .configure_series_labels()
             .label_font(("sans-serif", LEGEND_FONT))
-            .position(SeriesLabelPosition::UpperRight)
+            .position(legend_corner(curves, references, (x0, x1, y0, y1)))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .draw()
@@ -563,6 +635,40 @@ mod tests {
         assert_eq!(f("q3 [rad]", 0.0, 0.06, 0.05), owned("q3 [rad]", "0.05"));
         assert_eq!(f("q3 [rad]", -0.06, 0.06, -1e-12), owned("q3 [rad]", "0"));
         assert_eq!(f("t [s]", 0.0, 45.0, 20.0), owned("t [s]", "20"));
+    }
+
+    #[test]
+    fn the_legend_goes_to_the_emptiest_corner() {
+        let span = (0.0, 1.0, 0.0, 1.0);
+        let rising: Vec<(f64, f64)> = (0..=100)
+            .map(|i| (i as f64 / 100.0, i as f64 / 100.0))
+            .collect();
+        let falling: Vec<(f64, f64)> = rising.iter().map(|&(x, y)| (x, 1.0 - y)).collect();
+        let at = |p: SeriesLabelPosition| format!("{p:?}");
+        // A rising curve crosses the upper-right and lower-left corners.
+        assert_eq!(
+            at(legend_corner(&[("a", rising.clone())], &[], span)),
+            at(SeriesLabelPosition::UpperLeft)
+        );
+        // A falling one leaves the upper right free, the usual place.
+        assert_eq!(
+            at(legend_corner(&[("a", falling.clone())], &[], span)),
+            at(SeriesLabelPosition::UpperRight)
+        );
+        // Both cross every corner alike; a level along the top right tips it to the upper left.
+        let level = Reference::Level {
+            label: "paper",
+            y: 0.98,
+            x: Some((0.5, 1.0)),
+        };
+        assert_eq!(
+            at(legend_corner(
+                &[("a", rising), ("b", falling)],
+                &[level],
+                span
+            )),
+            at(SeriesLabelPosition::UpperLeft)
+        );
     }
 
     #[test]
