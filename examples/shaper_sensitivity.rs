@@ -11,13 +11,25 @@
 
 use lagrangian::shaping::{Shaper, DEFAULT_VIBRATION_TOLERANCE};
 
+/// The command line, as `--help` shows it.
+#[derive(clap::Parser, Debug)]
+#[command(
+    name = "shaper_sensitivity",
+    version,
+    about = "The residual vibration of the ZV, ZVD and EI shapers against the frequency ratio\n\
+             (docs/shaping.md): prints the table and writes DIR/sensitivity*.svg."
+)]
+struct Cli {
+    /// Output folder for the figures
+    #[arg(value_name = "DIR", default_value = "target/shaping")]
+    dir: String,
+}
+
 // The library's errors, and this example's own: creating its output folder.
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let omega = 1.0; // the curves depend on ω/ω_design only
     let ratios: Vec<f64> = (0..=400).map(|i| i as f64 * 0.005).collect();
-    let dir = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "target/shaping".into());
+    let dir = <Cli as clap::Parser>::parse().dir;
     println!("shaper  ζ     duration [T_d]  V ≤ 5 % for ω/ω_design in   width");
     for (zeta, file) in [
         (0.0_f64, "sensitivity.svg"),

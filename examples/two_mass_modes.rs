@@ -13,7 +13,22 @@ use lagrangian::linear::{log_space, Linearization};
 use nalgebra::{matrix, SVector};
 
 // The library's errors, and this example's own: creating its output folder.
+/// The command line, as `--help` shows it.
+#[derive(clap::Parser, Debug)]
+#[command(
+    name = "two_mass_modes",
+    version,
+    about = "A two-mass chain with non-proportional damping (docs/analysis.md): prints its\n\
+             modes and receptance peaks and, with the `plot` feature, writes DIR/bode.svg."
+)]
+struct Cli {
+    /// Output folder for the Bode plot
+    #[arg(value_name = "DIR", default_value = "target/two_mass_modes")]
+    dir: String,
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let cli = <Cli as clap::Parser>::parse();
     // m₁ = 2 kg on k₁ = 300 N/m, c₁ = 1.5 N·s/m to the wall; m₂ = 0.5 kg on k₂ = 120 N/m,
     // c₂ = 0.8 N·s/m to m₁. Coordinates: the displacements x₁, x₂.
     let (m1, m2, k1, k2, c1, c2) = (2.0, 0.5, 300.0, 120.0, 1.5, 0.8);
@@ -78,9 +93,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     #[cfg(feature = "plot")]
     {
-        let dir = std::env::args()
-            .nth(1)
-            .unwrap_or_else(|| "target/two_mass_modes".into());
+        let dir = &cli.dir;
         std::fs::create_dir_all(&dir)
             .map_err(|e| format!("{dir}: cannot create the output folder ({e})"))?;
         let path = std::path::Path::new(&dir).join("bode.svg");
@@ -97,5 +110,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         )?;
         println!("wrote {}", path.display());
     }
+    #[cfg(not(feature = "plot"))]
+    let _ = cli.dir;
     Ok(())
 }

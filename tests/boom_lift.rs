@@ -485,8 +485,30 @@ fn example_runs_and_writes_its_outputs() {
     ] {
         assert!(json[key].is_number(), "summary.json lacks {key}");
     }
+    // The run's metadata: this crate's version, the solver and its tolerances, the parameters.
+    let meta = &json["metadata"];
+    assert_eq!(meta["crate_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(meta["solver"]["rtol"], 1e-9);
+    assert!(meta["parameters"]["load"]["mass"].is_number(), "{meta}");
     let csv = std::fs::read_to_string(out.join("boom_lift.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1502);
+    // The header names every column with its unit, the coordinates by what they are, and has
+    // as many cells as every row.
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    assert_eq!(
+        header[..4],
+        [
+            "t [s]",
+            "q1_theta_boom_luffing [rad]",
+            "q2_u_telescope [m]",
+            "q3_phi_platform_tilt [rad]"
+        ]
+    );
+    assert!(header.iter().all(|h| h.ends_with(']')), "{header:?}");
+    assert!(csv
+        .lines()
+        .skip(1)
+        .all(|l| l.split(',').count() == header.len()));
     assert!(out.join("fig20_platform_vy.svg").exists());
     // --write-params then --params reproduces the defaults.
     let file = out.join("p.toml");
