@@ -188,6 +188,17 @@ pub fn line_chart(
     line_chart_with_references(path, title, x_label, y_label, curves, &[])
 }
 
+/// A tick label of a logarithmic axis, which spans decades: each value to 6 significant digits
+/// in its shortest form (`0.001`, `0.15`, `30`), scientific beyond `[1e-4, 1e6)`.
+fn log_tick(v: f64) -> String {
+    let rounded: f64 = format!("{v:.5e}").parse().unwrap_or(v);
+    if rounded == 0.0 || (1e-4..1e6).contains(&rounded.abs()) {
+        format!("{rounded}")
+    } else {
+        format!("{rounded:e}")
+    }
+}
+
 /// The dash patterns `(dash, gap)` in pixels of the paper's levels, in order.
 const DASHES: [(u32, u32); 3] = [(12, 6), (3, 4), (6, 10)];
 
@@ -561,10 +572,7 @@ pub fn bode_plot(
             .x_desc("f [Hz]")
             .y_desc(yf.label.as_str())
             .y_label_formatter(&|v| yf.tick(*v))
-            .x_label_formatter(&|v| {
-                // A logarithmic axis spans decades: each tick with its own significant digits.
-                AxisFormat::new("", 0.0, *v, 100).tick(*v)
-            })
+            .x_label_formatter(&|v| log_tick(*v))
             .axis_desc_style(("sans-serif", LABEL_FONT))
             .label_style(("sans-serif", TICK_FONT))
             .light_line_style(BLACK.mix(0.05))
@@ -635,6 +643,11 @@ mod tests {
         assert_eq!(f("q3 [rad]", 0.0, 0.06, 0.05), owned("q3 [rad]", "0.05"));
         assert_eq!(f("q3 [rad]", -0.06, 0.06, -1e-12), owned("q3 [rad]", "0"));
         assert_eq!(f("t [s]", 0.0, 45.0, 20.0), owned("t [s]", "20"));
+        // A logarithmic axis: each tick its own digits.
+        let ticks: Vec<String> = [0.001, 0.15, 1.0, 30.0, 1e7, 0.1 + 0.2]
+            .map(log_tick)
+            .to_vec();
+        assert_eq!(ticks, ["0.001", "0.15", "1", "30", "1e7", "0.3"]);
     }
 
     #[test]
