@@ -94,7 +94,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     #[cfg(feature = "plot")]
     {
         let dir = &cli.dir;
-        std::fs::create_dir_all(&dir)
+        std::fs::create_dir_all(dir)
             .map_err(|e| format!("{dir}: cannot create the output folder ({e})"))?;
         let path = std::path::Path::new(&dir).join("bode.svg");
         let markers: Vec<f64> = damped
