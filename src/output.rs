@@ -316,10 +316,10 @@ pub struct SolverMetadata {
 /// `metadata` key.
 ///
 /// ```
-/// use lagrangian::output::{RunMetadata, SolverMetadata};
+/// use lagrangian::output::{RunMetadata, SolverMetadata, CRATE_VERSION};
 /// let solver = SolverMetadata { method: "Dopri5".into(), rtol: 1e-9, atol: 1e-9, max_step_s: None };
 /// let m = RunMetadata::now(solver, None, [("m4", 800.0)]);
-/// assert_eq!(m.crate_version, env!("CARGO_PKG_VERSION"));
+/// assert_eq!(m.crate_version, CRATE_VERSION); // this crate's, not the caller's
 /// assert!(m.created_utc.ends_with('Z') && m.created_utc.len() == 20);
 /// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
