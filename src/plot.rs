@@ -202,7 +202,7 @@ fn log_tick(v: f64) -> String {
 /// The dash patterns `(dash, gap)` in pixels of the paper's levels, in order.
 const DASHES: [(u32, u32); 3] = [(12, 6), (3, 4), (6, 10)];
 
-/// The corner of the plot where the legend hides the fewest points: the curves' points, the
+/// The corner (or middle of a side) of the plot where the legend hides the fewest points: the curves' points, the
 /// references' points and the levels' ends and middles, counted in a box of the legend's
 /// estimated size (in fractions of the plot area: 10 px a character of the longest label and
 /// 24 px a line, of about 780 × 380 px).
@@ -235,28 +235,39 @@ fn legend_corner(
         }
     }
     let (sx, sy) = (x1 - x0, y1 - y0);
-    let hidden = |(right, upper): (bool, bool)| {
+    // Where a box of size `size` starts along an axis: at the start (0), centred (1), at the
+    // end (2).
+    let start = |at: u8, size: f64| match at {
+        0 => 0.0,
+        1 => 0.5 - 0.5 * size,
+        _ => 1.0 - size,
+    };
+    let hidden = |(across, up): (u8, u8)| {
+        let (u0, v0) = (start(across, w), start(up, h));
         points
             .iter()
             .filter(|(x, y)| x.is_finite() && y.is_finite())
             .filter(|(x, y)| {
                 let (u, v) = ((x - x0) / sx, (y - y0) / sy);
-                let in_x = if right { u >= 1.0 - w } else { u <= w };
-                let in_y = if upper { v >= 1.0 - h } else { v <= h };
-                in_x && in_y
+                (u0..=u0 + w).contains(&u) && (v0..=v0 + h).contains(&v)
             })
             .count()
     };
-    // Upper right first, the usual place; another corner only if it hides fewer points.
-    let corners = [
-        ((true, true), SeriesLabelPosition::UpperRight),
-        ((false, true), SeriesLabelPosition::UpperLeft),
-        ((true, false), SeriesLabelPosition::LowerRight),
-        ((false, false), SeriesLabelPosition::LowerLeft),
+    // Upper right first, the usual place; another only if it hides fewer points: the corners,
+    // then the middles of the sides.
+    let places = [
+        ((2, 2), SeriesLabelPosition::UpperRight),
+        ((0, 2), SeriesLabelPosition::UpperLeft),
+        ((2, 0), SeriesLabelPosition::LowerRight),
+        ((0, 0), SeriesLabelPosition::LowerLeft),
+        ((2, 1), SeriesLabelPosition::MiddleRight),
+        ((0, 1), SeriesLabelPosition::MiddleLeft),
+        ((1, 2), SeriesLabelPosition::UpperMiddle),
+        ((1, 0), SeriesLabelPosition::LowerMiddle),
     ];
     let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
-    for (corner, position) in corners {
-        let n = hidden(corner);
+    for (place, position) in places {
+        let n = hidden(place);
         if n < best.0 {
             best = (n, position);
         }
@@ -668,19 +679,21 @@ mod tests {
             at(legend_corner(&[("a", falling.clone())], &[], span)),
             at(SeriesLabelPosition::UpperRight)
         );
-        // Both cross every corner alike; a level along the top right tips it to the upper left.
+        // Both cross every corner; the middles of the sides are free, the right one first.
+        let both = [("a", rising), ("b", falling)];
+        assert_eq!(
+            at(legend_corner(&both, &[], span)),
+            at(SeriesLabelPosition::MiddleRight)
+        );
+        // A level across the right half at mid-height takes that place: the left one is free.
         let level = Reference::Level {
             label: "paper",
-            y: 0.98,
+            y: 0.5,
             x: Some((0.5, 1.0)),
         };
         assert_eq!(
-            at(legend_corner(
-                &[("a", rising), ("b", falling)],
-                &[level],
-                span
-            )),
-            at(SeriesLabelPosition::UpperLeft)
+            at(legend_corner(&both, &[level], span)),
+            at(SeriesLabelPosition::MiddleLeft)
         );
     }
 
