@@ -68,7 +68,7 @@ mod app {
         }};
     }
 
-    use super::cli::{ShaperChoice, SolverChoice};
+    use super::cli::{write_file, AppError, ShaperChoice, SolverChoice};
     use lagrangian::models::boom_lift::hydraulic::{
         HydraulicBoomLift, ReliefValve, OIL_BULK_MODULUS,
     };
@@ -77,15 +77,13 @@ mod app {
         BoomLift, BoomLiftParams, BoomLiftSample, CylinderModel, PrescribedBoomLift,
     };
     use lagrangian::models::SimulationFailure;
+    use lagrangian::output::{Coordinate, CsvTable, Derivative, RunMetadata, SolverMetadata};
+    use lagrangian::plot::Reference;
     use lagrangian::Error;
-    use std::fmt::Write as _;
     use std::path::{Path, PathBuf};
 
-    fn io_err(path: &Path, e: impl std::fmt::Display) -> Error {
-        Error::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        }
+    fn io_err(path: &Path, e: impl std::fmt::Display) -> AppError {
+        AppError::file(path, e)
     }
 
     /// Where the results go without `--out`.
@@ -221,7 +219,7 @@ mod app {
             Variant,
             ShaperChoice,
         ),
-        Error,
+        AppError,
     > {
         let cli = <Cli as clap::Parser>::parse();
         match &cli.write_params {
@@ -242,7 +240,7 @@ mod app {
         ))
     }
 
-    pub fn main() -> Result<(), Error> {
+    pub fn main() -> Result<(), AppError> {
         let (out, params_file, write_params, solver, variant, shaper) = parse_args()?;
         let params = match &params_file {
             Some(f) => {
@@ -252,7 +250,7 @@ mod app {
             None => BoomLiftParams::jlg_660sj(),
         };
         if let Some(f) = write_params {
-            std::fs::write(&f, params.to_toml()?).map_err(|e| io_err(&f, e))?;
+            write_file(&f, &params.to_toml()?)?;
             say!("wrote {}", f.display());
             return Ok(());
         }
@@ -281,10 +279,30 @@ mod app {
             }
         };
         let lift = model.lift();
+        // The effective parameters and when the run started; the solver is the one that ran.
+        let solver_metadata = |method: &str| {
+            let o = RunOptions::default();
+            SolverMetadata {
+                method: method.into(),
+                rtol: o.rtol,
+                atol: o.atol,
+                max_step_s: Some(o.max_step),
+            }
+        };
+        let mut metadata = RunMetadata::now(
+            solver_metadata(if solver == SolverChoice::Rodas4 {
+                "Rodas4"
+            } else {
+                "Dopri5"
+            }),
+            params_file.as_deref(),
+            lift.params(),
+        );
         let (run, method) = match simulate(&model, solver) {
             Ok(run) => run,
-            Err(f) => return Err(write_failure(&out, &f.partial, f.error)),
+            Err(f) => return Err(write_failure(&out, &f.partial, f.error, &metadata).into()),
         };
+        metadata.solver = solver_metadata(method);
         let s = &run.summary;
 
         let st = lift.static_state();
@@ -378,6 +396,7 @@ mod app {
         write_csv(&out.join("boom_lift.csv"), &run.samples)?;
         let json = serde_json::json!({
             "model": "lagrangian::models::boom_lift (JLG 660SJ, seed 001)",
+            "metadata": metadata,
             "parameters": params_file.as_ref().map_or("jlg_660sj".to_string(), |f| f.display().to_string()),
             "summary": s,
             "static_state": {
@@ -429,7 +448,7 @@ mod app {
         }
         let path = out.join("summary.json");
         let text = serde_json::to_string_pretty(&top).map_err(|e| io_err(&path, e))?;
-        std::fs::write(&path, text).map_err(|e| io_err(&path, e))?;
+        write_file(&path, &text)?;
         plots(&out, lift, &run.samples)?;
         say!(
             "wrote {}/boom_lift.csv, summary.json and fig*.svg",
@@ -585,20 +604,26 @@ mod app {
 
     /// On a failed run or summary: writes what was computed (the CSV up to the failure and a
     /// summary.json with the error) and returns the error, for a non-zero exit.
-    fn write_failure(out: &Path, samples: &[BoomLiftSample], error: Error) -> Error {
+    fn write_failure(
+        out: &Path,
+        samples: &[BoomLiftSample],
+        error: Error,
+        metadata: &RunMetadata<&BoomLiftParams>,
+    ) -> Error {
         let written = std::fs::create_dir_all(out)
             .map_err(|e| io_err(out, e))
-            .and_then(|()| write_csv(&out.join("boom_lift.csv"), samples))
+            .and_then(|()| Ok(write_csv(&out.join("boom_lift.csv"), samples)?))
             .and_then(|()| {
                 let json = serde_json::json!({
                     "error": error.to_string(),
                     "t_error_s": error.time(),
                     "t_reached_s": samples.last().map(|s| s.t),
                     "samples": samples.len(),
+                    "metadata": metadata,
                 });
                 let path = out.join("summary.json");
                 let text = serde_json::to_string_pretty(&json).map_err(|e| io_err(&path, e))?;
-                std::fs::write(&path, text).map_err(|e| io_err(&path, e))
+                write_file(&path, &text)
             });
         match written {
             Ok(()) => eprintln!(
@@ -611,70 +636,58 @@ mod app {
         error
     }
 
+    /// The coordinates as the CSV header names them (`q1_theta_boom_luffing [rad]`, …), in
+    /// the order of `lagrangian::models::boom_lift::COORDINATE_NAMES`.
+    const COORDINATES: [Coordinate; 3] = [
+        Coordinate::new("theta_boom_luffing", "rad"),
+        Coordinate::new("u_telescope", "m"),
+        Coordinate::new("phi_platform_tilt", "rad"),
+    ];
+
+    /// boom_lift.csv: every output at every sample; header and values from one column list.
     fn write_csv(path: &Path, samples: &[BoomLiftSample]) -> Result<(), Error> {
-        let mut text = String::from(
-            "t_s,theta_rad,u_m,phi_rad,theta_dot_rad_s,u_dot_m_s,phi_dot_rad_s,cyl_length_m,\
-             cyl_stroke_m,piston_velocity_m_s,cyl_force_N,cyl_pressure_Pa,platform_x_m,\
-             platform_y_m,platform_vx_m_s,platform_vy_m_s,platform_ax_m_s2,platform_ay_m_s2,\
-             platform_vy_rigid_m_s,boom_omega_rad_s,front_Fx_N,front_Fy_N,front_Tz_Nm,rear_Fx_N,\
-             rear_Fy_N,rear_Tz_Nm,front_clamp_Fx_N,front_clamp_Fy_N,front_clamp_Tz_Nm,\
-             turntable_Fx_N,turntable_Fy_N,turntable_Tz_Nm,boom_root_Fx_N,boom_root_Fy_N,\
-             boom_root_Tz_Nm,pivot_pin_Fx_N,pivot_pin_Fy_N,cyl_pin_Fx_N,cyl_pin_Fy_N,sum_m_ax_N,\
-             sum_m_ay_N,ne_res_theta_Nm,ne_res_u_N,ne_res_phi_Nm\n",
-        );
-        for s in samples {
-            let v = [
-                s.t,
-                s.q[0],
-                s.q[1],
-                s.q[2],
-                s.qd[0],
-                s.qd[1],
-                s.qd[2],
-                s.cylinder.length,
-                s.cylinder.stroke,
-                s.cylinder.velocity,
-                s.cylinder.force,
-                s.cylinder.pressure,
-                s.platform_position[0],
-                s.platform_position[1],
-                s.platform_velocity[0],
-                s.platform_velocity[1],
-                s.platform_acceleration[0],
-                s.platform_acceleration[1],
-                s.platform_vy_rigid,
-                s.boom_angular_velocity,
-                s.front_wheels.fx,
-                s.front_wheels.fy,
-                s.front_wheels.tz,
-                s.rear_wheels.fx,
-                s.rear_wheels.fy,
-                s.rear_wheels.tz,
-                s.front_clamp.fx,
-                s.front_clamp.fy,
-                s.front_clamp.tz,
-                s.turntable_joint.fx,
-                s.turntable_joint.fy,
-                s.turntable_joint.tz,
-                s.boom_root.fx,
-                s.boom_root.fy,
-                s.boom_root.tz,
-                s.pivot_pin[0],
-                s.pivot_pin[1],
-                s.cylinder_pin[0],
-                s.cylinder_pin[1],
-                s.inertial_force[0],
-                s.inertial_force[1],
-                s.newton_euler_residual[0],
-                s.newton_euler_residual[1],
-                s.newton_euler_residual[2],
-            ];
-            for (i, x) in v.iter().enumerate() {
-                let sep = if i + 1 == v.len() { '\n' } else { ',' };
-                let _ = write!(text, "{x:.9e}{sep}");
-            }
+        type Wrench = fn(&BoomLiftSample) -> &lagrangian::models::boom_lift::Wrench;
+        let wrenches: [(&str, Wrench); 5] = [
+            ("front", |s| &s.front_wheels),
+            ("rear", |s| &s.rear_wheels),
+            ("front_clamp", |s| &s.front_clamp),
+            ("turntable", |s| &s.turntable_joint),
+            ("boom_root", |s| &s.boom_root),
+        ];
+        let mut table = CsvTable::<BoomLiftSample>::new()
+            .column("t", "s", |s| s.t)
+            .coordinates(&COORDINATES, Derivative::Position, |s, i| s.q[i])
+            .coordinates(&COORDINATES, Derivative::Velocity, |s, i| s.qd[i])
+            .column("cyl_length", "m", |s| s.cylinder.length)
+            .column("cyl_stroke", "m", |s| s.cylinder.stroke)
+            .column("piston_velocity", "m/s", |s| s.cylinder.velocity)
+            .column("cyl_force", "N", |s| s.cylinder.force)
+            .column("cyl_pressure", "Pa", |s| s.cylinder.pressure)
+            .column("platform_x", "m", |s| s.platform_position[0])
+            .column("platform_y", "m", |s| s.platform_position[1])
+            .column("platform_vx", "m/s", |s| s.platform_velocity[0])
+            .column("platform_vy", "m/s", |s| s.platform_velocity[1])
+            .column("platform_ax", "m/s^2", |s| s.platform_acceleration[0])
+            .column("platform_ay", "m/s^2", |s| s.platform_acceleration[1])
+            .column("platform_vy_rigid", "m/s", |s| s.platform_vy_rigid)
+            .column("boom_omega", "rad/s", |s| s.boom_angular_velocity);
+        for (name, w) in wrenches {
+            table = table
+                .column(format_args!("{name}_Fx"), "N", move |s| w(s).fx)
+                .column(format_args!("{name}_Fy"), "N", move |s| w(s).fy)
+                .column(format_args!("{name}_Tz"), "N*m", move |s| w(s).tz);
         }
-        std::fs::write(path, text).map_err(|e| io_err(path, e))
+        table
+            .column("pivot_pin_Fx", "N", |s| s.pivot_pin[0])
+            .column("pivot_pin_Fy", "N", |s| s.pivot_pin[1])
+            .column("cyl_pin_Fx", "N", |s| s.cylinder_pin[0])
+            .column("cyl_pin_Fy", "N", |s| s.cylinder_pin[1])
+            .column("sum_m_ax", "N", |s| s.inertial_force[0])
+            .column("sum_m_ay", "N", |s| s.inertial_force[1])
+            .column("ne_res_theta", "N*m", |s| s.newton_euler_residual[0])
+            .column("ne_res_u", "N", |s| s.newton_euler_residual[1])
+            .column("ne_res_phi", "N*m", |s| s.newton_euler_residual[2])
+            .write_file(path, samples)
     }
 
     type Series<'a> = (&'a str, Vec<f64>);
@@ -685,12 +698,59 @@ mod app {
         y_label: &str,
         t: &[f64],
         series: &[Series<'_>],
+        paper: &[Reference<'_>],
     ) -> Result<(), Error> {
         let curves: Vec<lagrangian::plot::Curve<'_>> = series
             .iter()
             .map(|(name, y)| (*name, t.iter().copied().zip(y.iter().copied()).collect()))
             .collect();
-        lagrangian::plot::line_chart(path, title, "t [s]", y_label, &curves)
+        lagrangian::plot::line_chart_with_references(path, title, "t [s]", y_label, &curves, paper)
+    }
+
+    /// The values the paper gives for a figure (seed 001, section 4's text), drawn over our
+    /// curves. It gives the wheels' peaks as magnitudes (`|−1.32·10⁵| N`): they are drawn with
+    /// the sign of our curves' extreme, `series` being the figure's curves.
+    fn paper_values(figure: &str, series: &[Series<'_>]) -> Vec<Reference<'static>> {
+        let extreme = series
+            .iter()
+            .flat_map(|(_, y)| y.iter().copied())
+            .filter(|y| y.is_finite())
+            .fold(0.0_f64, |a, y| if y.abs() > a.abs() { y } else { a });
+        let signed = |v: f64| if extreme < 0.0 { -v } else { v };
+        let level = |label, y, x| Reference::Level { label, y, x };
+        match figure {
+            "fig04_flow.svg" => vec![Reference::Points {
+                label: "paper: 0.0009 m³/s to 12 s, 0 at 14 s",
+                points: vec![(0.0, 9e-4), (12.0, 9e-4), (14.0, 0.0)],
+                like: Some(0),
+            }],
+            "fig05_front_Fy.svg" => vec![level(
+                "paper: |F_y| max 132 kN at the start",
+                signed(1.32e5),
+                Some((0.0, 4.0)),
+            )],
+            "fig06_front_Tz.svg" => vec![
+                level(
+                    "paper: |T_z| max 77 kN·m at the start",
+                    signed(77_000.0),
+                    Some((0.0, 4.0)),
+                ),
+                level(
+                    "paper: |T_z| mean 55 kN·m",
+                    signed(55_000.0),
+                    Some((4.0, 12.0)),
+                ),
+            ],
+            "fig07_rear_Fy.svg" => vec![level(
+                "paper: |F_y| max 87 kN",
+                signed(87_000.0),
+                Some((0.0, 4.0)),
+            )],
+            "fig20_platform_vy.svg" => {
+                vec![level("paper: 0.25 m/s", 0.25, Some((4.0, 12.0)))]
+            }
+            _ => Vec::new(),
+        }
     }
 
     fn plots(out: &Path, lift: &BoomLift, s: &[BoomLiftSample]) -> Result<(), Error> {
@@ -823,7 +883,14 @@ mod app {
             ),
         ];
         for (file, title, label, series) in &figs {
-            plot(&out.join(file), title, label, &t, series)?;
+            plot(
+                &out.join(file),
+                title,
+                label,
+                &t,
+                series,
+                &paper_values(file, series),
+            )?;
         }
         Ok(())
     }

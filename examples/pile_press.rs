@@ -53,22 +53,17 @@ fn main() {
 
 #[cfg(all(feature = "plot", feature = "io"))]
 mod app {
-    use super::cli::{ShaperChoice, SolverChoice};
-    use lagrangian::integrate::Rodas4;
+    use super::cli::{write_file as write, AppError, ShaperChoice, SolverChoice};
+    use lagrangian::integrate::{Dopri5, Options, Rodas4};
     use lagrangian::models::pile_press::config::{defaults_toml, read_config, PilePressConfig};
     use lagrangian::models::pile_press::{PilePress, PilePressRun, Sample, Summary};
+    use lagrangian::output::{Coordinate, CsvTable, Derivative, RunMetadata, SolverMetadata};
+    use lagrangian::plot::Reference;
     use lagrangian::Error;
     use std::path::{Path, PathBuf};
 
-    fn io_err(path: &Path, e: impl std::fmt::Display) -> Error {
-        Error::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        }
-    }
-
-    fn write(path: &Path, text: &str) -> Result<(), Error> {
-        std::fs::write(path, text).map_err(|e| io_err(path, e))
+    fn io_err(path: &Path, e: impl std::fmt::Display) -> AppError {
+        AppError::file(path, e)
     }
 
     /// Where the results go without `--out`.
@@ -111,24 +106,43 @@ mod app {
         study: Option<PathBuf>,
     }
 
+    /// The integrators' settings `(rtol, atol, max_step)`, as run and as summary.json's
+    /// `metadata.solver` records them: Dopri5 as `PilePress::simulate` runs it.
+    const DOPRI5: (f64, f64, f64) = (1e-9, 1e-9, 0.01);
+    const RODAS4: (f64, f64, f64) = (1e-8, 1e-8, 0.01);
+
+    /// summary.json's record of the integrator `method` (`Dopri5` or `Rodas4`).
+    fn solver_metadata(method: &str) -> SolverMetadata {
+        let (rtol, atol, max_step) = if method == "Rodas4" { RODAS4 } else { DOPRI5 };
+        SolverMetadata {
+            method: method.into(),
+            rtol,
+            atol,
+            max_step_s: Some(max_step),
+        }
+    }
+
     /// The scenario with the chosen integrator; `auto` says on stdout when it switches.
     fn simulate(
         model: &PilePress,
         choice: SolverChoice,
     ) -> Result<(PilePressRun, &'static str), lagrangian::models::SimulationFailure<PilePressRun>>
     {
+        let options = |(rtol, atol, max_step): (f64, f64, f64)| {
+            Options::default().rtol(rtol).atol(atol).max_step(max_step)
+        };
         let rodas4 = || {
-            let options = Rodas4::default_options()
-                .rtol(1e-8)
-                .atol(1e-8)
-                .max_step(0.01);
-            let solver = Rodas4::new(options).expect("valid options");
+            let solver = Rodas4::new(options(RODAS4)).expect("valid options");
             model.simulate_with(&solver).map(|run| (run, "Rodas4"))
         };
+        let dopri5 = || {
+            let solver = Dopri5::new(options(DOPRI5)).expect("valid options");
+            model.simulate_with(&solver)
+        };
         match choice {
-            SolverChoice::Dopri5 => model.simulate().map(|run| (run, "Dopri5")),
+            SolverChoice::Dopri5 => dopri5().map(|run| (run, "Dopri5")),
             SolverChoice::Rodas4 => rodas4(),
-            SolverChoice::Auto => match model.simulate() {
+            SolverChoice::Auto => match dopri5() {
                 Ok(run) => match run.stats.stiffness_detected_at {
                     Some(t) => {
                         println!(
@@ -167,7 +181,7 @@ mod app {
 
     /// Parses the command line (clap exits with its message and status 2 on a bad one) and checks
     /// where the results will go, before any file is read or anything is run.
-    fn parse_args() -> Result<Args, Error> {
+    fn parse_args() -> Result<Args, AppError> {
         let cli = <Cli as clap::Parser>::parse();
         if let Some(study) = &cli.study {
             // The study's own command line (examples/support/study_cli.rs) with its defaults.
@@ -197,7 +211,7 @@ mod app {
         })
     }
 
-    pub fn run() -> Result<(), Error> {
+    pub fn run() -> Result<(), AppError> {
         let args = parse_args()?;
         if let Some(path) = &args.write_params {
             write(path, &defaults_toml()?)?;
@@ -211,15 +225,31 @@ mod app {
         let model = PilePress::new(config.params, config.scenario)?;
         // What the summary needs is checked before running, not after.
         model.scenario().validate_summary()?;
+        // The effective parameters (the file's over the defaults) and when the run started;
+        // the solver is the one that ran, filled in below.
+        let effective = PilePressConfig {
+            params: model.params().clone(),
+            scenario: model.scenario().clone(),
+        };
+        let mut metadata = RunMetadata::now(
+            solver_metadata(if args.solver == SolverChoice::Rodas4 {
+                "Rodas4"
+            } else {
+                "Dopri5"
+            }),
+            args.params.as_deref(),
+            &effective,
+        );
         let started = std::time::Instant::now();
         let (run, solver) = match simulate(&model, args.solver) {
             Ok(run) => run,
-            Err(f) => return Err(write_failure(&args.out, &f.partial, f.error)),
+            Err(f) => return Err(write_failure(&args.out, &f.partial, f.error, &metadata).into()),
         };
+        metadata.solver = solver_metadata(solver);
         let elapsed = started.elapsed();
         let summary = match run.summary(&model) {
             Ok(s) => s,
-            Err(e) => return Err(write_failure(&args.out, &run, e)),
+            Err(e) => return Err(write_failure(&args.out, &run, e, &metadata).into()),
         };
         std::fs::create_dir_all(&args.out).map_err(|e| io_err(&args.out, e))?;
         let table = comparison(&model, &summary);
@@ -249,6 +279,11 @@ mod app {
         write_csv(&args.out.join("pile_press.csv"), &run)?;
         let mut top = serde_json::to_value(&summary)
             .map_err(|e| io_err(&args.out.join("summary.json"), e))?;
+        if let Some(t) = top.as_object_mut() {
+            let m = serde_json::to_value(&metadata)
+                .map_err(|e| io_err(&args.out.join("summary.json"), e))?;
+            t.insert("metadata".into(), m);
+        }
         if let Some(kind) = args.shaper.kind() {
             let shaping = shaping::compare(&args.out, &model, &run, kind)?;
             if let Some(t) = top.as_object_mut() {
@@ -258,7 +293,7 @@ mod app {
         let json = serde_json::to_string_pretty(&top)
             .map_err(|e| io_err(&args.out.join("summary.json"), e))?;
         write(&args.out.join("summary.json"), &json)?;
-        plots(&args.out, &model, &run)?;
+        plots(&args.out, &model, &run, &summary)?;
         bode(&args.out, &model)?;
         println!("wrote {}", args.out.display());
         Ok(())
@@ -267,10 +302,15 @@ mod app {
     /// On a failed run or summary: writes what was computed (the CSV up to the failure and a
     /// summary.json with the error) and returns the error, for a non-zero exit. A failure to
     /// write is reported besides, the run's error is the one returned.
-    fn write_failure(out: &Path, run: &PilePressRun, error: Error) -> Error {
+    fn write_failure(
+        out: &Path,
+        run: &PilePressRun,
+        error: Error,
+        metadata: &RunMetadata<&PilePressConfig>,
+    ) -> Error {
         let written = std::fs::create_dir_all(out)
             .map_err(|e| io_err(out, e))
-            .and_then(|()| write_csv(&out.join("pile_press.csv"), run))
+            .and_then(|()| Ok(write_csv(&out.join("pile_press.csv"), run)?))
             .and_then(|()| {
                 let json = serde_json::json!({
                     "error": error.to_string(),
@@ -282,6 +322,7 @@ mod app {
                         "stage_failures": run.stats.stage_failures,
                         "rhs_evals": run.stats.rhs_evals,
                     },
+                    "metadata": metadata,
                 });
                 let path = out.join("summary.json");
                 let text = serde_json::to_string_pretty(&json).map_err(|e| io_err(&path, e))?;
@@ -504,38 +545,49 @@ mod app {
         lagrangian::models::pile_press::comparison::comparison_markdown(model, s)
     }
 
+    /// The coordinates as the CSV header names them (`q3_sway_boom_plane [rad]`, …), in the
+    /// order of `lagrangian::models::pile_press::COORDINATE_NAMES`.
+    const COORDINATES: [Coordinate; 6] = [
+        Coordinate::new("hoist_motor", "rad"),
+        Coordinate::new("pile_lift", "m"),
+        Coordinate::new("sway_boom_plane", "rad"),
+        Coordinate::new("sway_across_boom_plane", "rad"),
+        Coordinate::new("slewing_motor", "rad"),
+        Coordinate::new("slew", "rad"),
+    ];
+
+    /// pile_press.csv: every output at every sample; header and values from one column list.
     fn write_csv(path: &Path, run: &PilePressRun) -> Result<(), Error> {
-        let mut o = String::with_capacity(run.samples.len() * 400);
-        o.push_str(
-            "t_s,q1_rad,q2_m,q3_rad,q4_rad,q5_rad,q6_rad,\
-             qd1_rad_s,qd2_m_s,qd3_rad_s,qd4_rad_s,qd5_rad_s,qd6_rad_s,\
-             qdd1_rad_s2,qdd2_m_s2,qdd3_rad_s2,qdd4_rad_s2,qdd5_rad_s2,qdd6_rad_s2,\
-             rope_fall_force_N,rope_fall_force_damped_N,hook_load_N,hoist_torque_Nm,slew_torque_Nm,\
-             X4_m,Y4_m,Z4_m,X4dd_m_s2,Y4dd_m_s2,Z4dd_m_s2,\
-             R1_N,R2_N,R3_N,R4_N,R1_dyn_N,R2_dyn_N,R3_dyn_N,R4_dyn_N,energy_J\n",
-        );
-        for s in &run.samples {
-            let mut v: Vec<f64> = vec![s.t];
-            v.extend(s.q.iter());
-            v.extend(s.qd.iter());
-            v.extend(s.qdd.iter());
-            v.extend([
-                s.rope_fall_force,
-                s.rope_fall_force_damped,
-                s.hook_load,
-                s.hoist_torque,
-                s.slew_torque,
-            ]);
-            v.extend(s.pile_position);
-            v.extend(s.pile_acceleration);
-            v.extend(s.footsteps);
-            v.extend(s.footsteps_dynamic);
-            v.push(s.energy);
-            let line: Vec<String> = v.iter().map(|x| format!("{x:.9e}")).collect();
-            o.push_str(&line.join(","));
-            o.push('\n');
+        let xyz = ["X4", "Y4", "Z4"];
+        let mut table = CsvTable::<Sample>::new()
+            .column("t", "s", |s| s.t)
+            .coordinates(&COORDINATES, Derivative::Position, |s, i| s.q[i])
+            .coordinates(&COORDINATES, Derivative::Velocity, |s, i| s.qd[i])
+            .coordinates(&COORDINATES, Derivative::Acceleration, |s, i| s.qdd[i])
+            .column("rope_fall_force", "N", |s| s.rope_fall_force)
+            .column("rope_fall_force_damped", "N", |s| s.rope_fall_force_damped)
+            .column("hook_load", "N", |s| s.hook_load)
+            .column("hoist_torque", "N*m", |s| s.hoist_torque)
+            .column("slew_torque", "N*m", |s| s.slew_torque);
+        for (j, x) in xyz.iter().enumerate() {
+            table = table.column(format_args!("pile_{x}"), "m", move |s| s.pile_position[j]);
         }
-        write(path, &o)
+        for (j, x) in xyz.iter().enumerate() {
+            table = table.column(format_args!("pile_{x}dd"), "m/s^2", move |s| {
+                s.pile_acceleration[j]
+            });
+        }
+        for j in 0..4 {
+            table = table.column(format_args!("R{}", j + 1), "N", move |s| s.footsteps[j]);
+        }
+        for j in 0..4 {
+            table = table.column(format_args!("R{}_dynamic", j + 1), "N", move |s| {
+                s.footsteps_dynamic[j]
+            });
+        }
+        table
+            .column("energy", "J", |s| s.energy)
+            .write_file(path, &run.samples)
     }
 
     type Series<'a> = (&'a str, Vec<(f64, f64)>);
@@ -552,8 +604,55 @@ mod app {
         xlabel: &str,
         ylabel: &str,
         series: &[Series],
+        paper: &[Reference<'_>],
     ) -> Result<(), Error> {
-        lagrangian::plot::line_chart(path, title, xlabel, ylabel, series)
+        lagrangian::plot::line_chart_with_references(path, title, xlabel, ylabel, series, paper)
+    }
+
+    /// The values the paper gives for a figure (seed 000, section 2.3's text and Table 2),
+    /// drawn over our curves. The sways are amplitudes, drawn at ±.
+    fn paper_values(figure: &str) -> Vec<Reference<'static>> {
+        let level = |label, y, x| Reference::Level { label, y, x };
+        let at = |label, points: &[(f64, f64)]| Reference::Points {
+            label,
+            points: points.to_vec(),
+            like: None,
+        };
+        match figure {
+            "fig05_qd1" => vec![level("paper: steady 52.6 rad/s", 52.6, Some((4.0, 20.0)))],
+            "fig06_q2" => vec![at("paper: 3.5 m at 20 s", &[(20.0, 3.5)])],
+            "fig07_qd2" => vec![
+                level("paper: max 0.279 m/s", 0.279, Some((0.0, 5.0))),
+                level("paper: steady 0.162 m/s", 0.162, Some((5.0, 20.0))),
+            ],
+            "fig08_q3" => vec![at(
+                "paper: amplitude 0.052 rad at 15 s",
+                &[(15.0, 0.052), (15.0, -0.052)],
+            )],
+            "fig10_q4" => vec![at(
+                "paper: amplitude 0.042 rad at 27 s",
+                &[(27.0, 0.042), (27.0, -0.042)],
+            )],
+            "fig13_qd5" => vec![
+                at("paper: max 57.3 rad/s at 0.4 s", &[(0.4, 57.3)]),
+                level("paper: mean 51 rad/s", 51.0, None),
+            ],
+            "fig16_rope_force" => vec![
+                level("paper: max 9353 N at the start", 9353.0, Some((0.0, 5.0))),
+                level("paper: steady 7848 N", 7848.0, None),
+            ],
+            "fig20_rope_force_start" => vec![
+                level("paper, model: F_max 9354.8 N", 9354.8, None),
+                level("paper, measured: F_max 9224.7 N", 9224.7, None),
+                level("paper: F_mean 7848 N", 7848.0, None),
+            ],
+            "fig21_rope_force_slew_brake" => vec![
+                level("paper, model: F_max 8106 N", 8106.0, None),
+                level("paper, measured: F_max 8080.7 N", 8080.7, None),
+                level("paper: F_mean 7848 N", 7848.0, None),
+            ],
+            _ => Vec::new(),
+        }
     }
 
     /// The receptance from the slewing-motor torque (a force on q5) to the two sways q3, q4 and
@@ -588,7 +687,32 @@ mod app {
         )
     }
 
-    fn plots(dir: &Path, model: &PilePress, run: &PilePressRun) -> Result<(), Error> {
+    fn plots(
+        dir: &Path,
+        model: &PilePress,
+        run: &PilePressRun,
+        summary: &Summary,
+    ) -> Result<(), Error> {
+        // Table 1's forces at the entry and exit of each slewing sector, on the curve of their
+        // footstep.
+        let labels = ["R1 paper (Table 1)", "R2 paper", "R3 paper", "R4 paper"];
+        let table1: Vec<Reference<'_>> = (0..4)
+            .map(|j| Reference::Points {
+                label: labels[j],
+                points: summary
+                    .table1
+                    .iter()
+                    .filter(|r| r.footstep == j + 1)
+                    .flat_map(|r| {
+                        [
+                            (r.sector_deg[0], r.paper_n[0]),
+                            (r.sector_deg[1], r.paper_n[1]),
+                        ]
+                    })
+                    .collect(),
+                like: Some(j),
+            })
+            .collect();
         // Thin the samples for drawing (every 10th: 20 ms), keep the full data for the windows.
         let thin: Vec<&Sample> = run.samples.iter().step_by(10).collect();
         let ts = |f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> {
@@ -674,7 +798,8 @@ mod app {
                 title,
                 "t [s]",
                 ylabel,
-                &[("", ts(f.as_ref()))],
+                &[("ours", ts(f.as_ref()))],
+                &paper_values(name),
             )?;
         }
         plot(
@@ -686,6 +811,7 @@ mod app {
                 ("S1·Δl", ts(&|s| s.rope_fall_force)),
                 ("S1·Δl + K·Δl̇", ts(&|s| s.rope_fall_force_damped)),
             ],
+            &paper_values("fig16_rope_force"),
         )?;
         let by_angle = |j: usize, dynamic: bool| -> Vec<(f64, f64)> {
             let alpha = model.params().alpha;
@@ -714,6 +840,7 @@ mod app {
                 ("R3", by_angle(2, false)),
                 ("R4", by_angle(3, false)),
             ],
+            &table1,
         )?;
         let window = |t0: f64, t1: f64| -> Vec<(f64, f64)> {
             run.samples
@@ -728,7 +855,8 @@ mod app {
             "Fig. 20: rope-fall force when starting to lift and slew (0–10 s)",
             "t [s]",
             "F [N]",
-            &[("", window(0.0, 10.0))],
+            &[("ours", window(0.0, 10.0))],
+            &paper_values("fig20_rope_force_start"),
         )?;
         plot(
             &dir.join("fig21_rope_force_slew_brake.svg"),
@@ -736,9 +864,10 @@ mod app {
             "t [s]",
             "F [N]",
             &[(
-                "",
+                "ours",
                 window(sc.slew_stop, (sc.slew_stop + 10.0).min(sc.t_end)),
             )],
+            &paper_values("fig21_rope_force_slew_brake"),
         )?;
         for j in 0..4 {
             plot(
@@ -750,6 +879,7 @@ mod app {
                     ("eqs. 25–29", ts(&|s| s.footsteps[j])),
                     ("with pile inertia", ts(&|s| s.footsteps_dynamic[j])),
                 ],
+                &[],
             )?;
         }
         Ok(())
