@@ -190,10 +190,10 @@ mod app {
             #[cfg(feature = "parallel")]
             std::process::exit(0);
             #[cfg(not(feature = "parallel"))]
-            return Err(Error::Config {
-                location: format!("--study {}", study.display()),
-                message: "a study needs the `parallel` feature (--features parallel)".into(),
-            });
+            return Err(AppError::CommandLine(format!(
+                "--study {}: a study needs the `parallel` feature (--features parallel)",
+                study.display()
+            )));
         }
         match &cli.write_params {
             Some(path) => super::cli::check_new_file(path, cli.force)?,

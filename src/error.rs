@@ -92,7 +92,8 @@ pub enum Error {
         /// The valid range, in words.
         valid: String,
     },
-    /// A parameter file (feature `io`: the models' TOML files) could not be read or used: the
+    /// A parameter file (feature `io`: the models' TOML files; feature `parallel`: a study's
+    /// file, its shard setting and the shard results it merges) could not be read or used: the
     /// file is missing or unreadable, its syntax is wrong, a key is unknown or a value has the
     /// wrong type. A value of the right type but out of its physical range is an
     /// [`InvalidParameter`](Error::InvalidParameter) instead.

@@ -853,6 +853,7 @@ fn a_solution_with_restarts_and_integrals_round_trips_through_json(
 // The pile press: the energy balance along the paper's scenario
 // ---------------------------------------------------------------------------------------------
 
+#[cfg(feature = "models")]
 #[test]
 fn the_pile_press_energy_changes_by_the_integrated_work_of_its_drives_and_dampers(
 ) -> Result<(), Error> {

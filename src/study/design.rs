@@ -366,7 +366,7 @@ fn check_names(params: &[Column]) -> Result<(), Error> {
     for (i, c) in params.iter().enumerate() {
         c.check()?;
         if params[..i].iter().any(|d| d.name == c.name) {
-            return Err(Error::Config {
+            return Err(Error::ParameterFile {
                 location: "study parameters".into(),
                 message: format!("the parameter `{}` is given twice", c.name),
             });

@@ -24,9 +24,9 @@ pub struct Cells {
 /// two parameters, the last row of each `(x, y)` pair wins).
 ///
 /// # Errors
-/// [`Error::Config`] if `x` or `y` is not a parameter or `output` not an output of the study.
+/// [`Error::ParameterFile`] if `x` or `y` is not a parameter or `output` not an output of the study.
 pub fn cells(results: &StudyResults, x: &str, y: &str, output: &str) -> Result<Cells, Error> {
-    let missing = |what: &str, name: &str| Error::Config {
+    let missing = |what: &str, name: &str| Error::ParameterFile {
         location: "figure".into(),
         message: format!(
             "`{name}` is not {what} of the study (parameters: {}; outputs: {})",
@@ -133,7 +133,7 @@ fn edges(v: &[f64]) -> Vec<f64> {
 /// output's finite minimum and maximum (failed cases grey), with a colour bar.
 ///
 /// # Errors
-/// [`Error::Io`] naming `path` if no value is finite or the file cannot be written.
+/// [`Error::OutputFile`] naming `path` if no value is finite or the file cannot be written.
 pub fn heat_map(
     path: &Path,
     title: &str,
@@ -142,7 +142,7 @@ pub fn heat_map(
     z_label: &str,
     c: &Cells,
 ) -> Result<(), Error> {
-    let err = |e: &dyn std::fmt::Display| Error::Io {
+    let err = |e: &dyn std::fmt::Display| Error::OutputFile {
         path: path.display().to_string(),
         message: e.to_string(),
     };
@@ -226,7 +226,7 @@ pub fn heat_map(
 /// ([`crate::plot::line_chart`]).
 ///
 /// # Errors
-/// As [`cells`] and the drawing; [`Error::Config`] for a `kind` other than `heat_map` or `lines`.
+/// As [`cells`] and the drawing; [`Error::ParameterFile`] for a `kind` other than `heat_map` or `lines`.
 pub fn draw(results: &StudyResults, fig: &FigureSpec, path: &Path) -> Result<(), Error> {
     let c = cells(results, &fig.x, &fig.y, &fig.output)?;
     let label = |name: &str| {
@@ -275,7 +275,7 @@ pub fn draw(results: &StudyResults, fig: &FigureSpec, path: &Path) -> Result<(),
                 .collect();
             crate::plot::line_chart(path, &title, &label(&fig.x), &label(&fig.output), &curves)
         }
-        other => Err(Error::Config {
+        other => Err(Error::ParameterFile {
             location: "figure".into(),
             message: format!("kind `{other}`: expected heat_map or lines"),
         }),

@@ -171,21 +171,21 @@ pub fn shard_file(dir: &Path, name: &str, shard: Shard) -> PathBuf {
 /// `<name>.parquet`, and with feature `plot` the figures of the file.
 ///
 /// # Errors
-/// The study file's and the model parameter file's errors; [`Error::Config`] for an unknown
-/// model; the merge's errors; [`Error::Io`] for a file that cannot be written.
+/// The study file's and the model parameter file's errors; [`Error::ParameterFile`] for an unknown
+/// model; the merge's errors; [`Error::OutputFile`] for a file that cannot be written.
 pub fn run_file(path: &Path, how: &FileRun) -> Result<FileReport, Error> {
     let spec = StudySpec::read(path)?;
     let outputs = match spec.model.as_str() {
         "pile_press" => pile_press_outputs(),
         "boom_lift" => boom_lift_outputs(),
         other => {
-            return Err(Error::Config {
+            return Err(Error::ParameterFile {
                 location: path.display().to_string(),
                 message: format!("model `{other}`: expected pile_press or boom_lift"),
             })
         }
     };
-    std::fs::create_dir_all(&how.out).map_err(|e| Error::Io {
+    std::fs::create_dir_all(&how.out).map_err(|e| Error::OutputFile {
         path: how.out.display().to_string(),
         message: e.to_string(),
     })?;
@@ -219,10 +219,11 @@ pub fn run_file(path: &Path, how: &FileRun) -> Result<FileReport, Error> {
             _ => {
                 let base = match &spec.parameters {
                     Some(p) => {
-                        let text = std::fs::read_to_string(p).map_err(|e| Error::Io {
-                            path: p.display().to_string(),
-                            message: e.to_string(),
-                        })?;
+                        let text =
+                            std::fs::read_to_string(p).map_err(|e| Error::ParameterFile {
+                                location: p.display().to_string(),
+                                message: format!("cannot read the parameter file: {e}"),
+                            })?;
                         BoomLiftParams::from_toml(&text, &p.display().to_string())?
                     }
                     None => BoomLiftParams::jlg_660sj(),
@@ -250,7 +251,7 @@ pub fn run_file(path: &Path, how: &FileRun) -> Result<FileReport, Error> {
         &schema,
         output::schema_json(&results, &spec.name, &sampling),
     )
-    .map_err(|e| Error::Io {
+    .map_err(|e| Error::OutputFile {
         path: schema.display().to_string(),
         message: e.to_string(),
     })?;

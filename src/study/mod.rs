@@ -92,7 +92,7 @@ impl Column {
     }
 
     pub(crate) fn check(&self) -> Result<(), Error> {
-        let bad = |why: &str| Error::Config {
+        let bad = |why: &str| Error::ParameterFile {
             location: "study columns".into(),
             message: format!("the column name `{}` {why}", self.name),
         };

@@ -19,8 +19,16 @@ use super::{CaseError, Column, Design, Row, Shard, StudyResults, Timing};
 use crate::Error;
 use std::path::Path;
 
+/// A results file to merge that cannot be read: an input of the study, as a parameter file is.
+fn read_err(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::ParameterFile {
+        location: path.display().to_string(),
+        message: format!("cannot read the results file: {e}"),
+    }
+}
+
 fn io_err(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Io {
+    Error::OutputFile {
         path: path.display().to_string(),
         message: e.to_string(),
     }
@@ -58,7 +66,7 @@ pub fn headers(params: &[Column], outputs: &[Column]) -> Vec<String> {
 /// Writes the rows as CSV.
 ///
 /// # Errors
-/// [`Error::Io`] naming `path` if it cannot be written.
+/// [`Error::OutputFile`] naming `path` if it cannot be written.
 pub fn write_csv(results: &StudyResults, path: &Path) -> Result<(), Error> {
     let mut w = csv::Writer::from_path(path).map_err(|e| io_err(path, e))?;
     w.write_record(headers(&results.params, &results.outputs))
@@ -92,8 +100,7 @@ pub fn write_csv(results: &StudyResults, path: &Path) -> Result<(), Error> {
 /// the result.
 ///
 /// # Errors
-/// [`Error::Io`] if the file cannot be read; [`Error::Config`] naming the file and line for a
-/// header that is not this study's, a malformed row, a case index beyond the design or
+/// [`Error::ParameterFile`] if the file cannot be read, or naming the file and line for a header that is not this study's, a malformed row, a case index beyond the design or
 /// parameter values that are not the design's.
 pub fn read_csv(
     path: &Path,
@@ -101,15 +108,15 @@ pub fn read_csv(
     outputs: &[Column],
     shard: Shard,
 ) -> Result<StudyResults, Error> {
-    let bad = |line: u64, message: String| Error::Config {
+    let bad = |line: u64, message: String| Error::ParameterFile {
         location: format!("{}:{line}", path.display()),
         message,
     };
-    let mut rd = csv::Reader::from_path(path).map_err(|e| io_err(path, e))?;
+    let mut rd = csv::Reader::from_path(path).map_err(|e| read_err(path, e))?;
     let want = headers(design.params(), outputs);
     let got: Vec<String> = rd
         .headers()
-        .map_err(|e| io_err(path, e))?
+        .map_err(|e| read_err(path, e))?
         .iter()
         .map(str::to_string)
         .collect();
@@ -243,7 +250,7 @@ pub fn schema_json(results: &StudyResults, study: &str, sampling: &str) -> Strin
 /// `unit:<header>`.
 ///
 /// # Errors
-/// [`Error::Io`] naming `path` if it cannot be written.
+/// [`Error::OutputFile`] naming `path` if it cannot be written.
 #[cfg(feature = "parquet")]
 pub fn write_parquet(results: &StudyResults, path: &Path) -> Result<(), Error> {
     use parquet::basic::{ConvertedType, LogicalType, Repetition, Type as Physical};

@@ -127,7 +127,7 @@ impl Runner {
             if outputs[..i].iter().any(|d| d.name == c.name)
                 || design.params().iter().any(|d| d.name == c.name)
             {
-                return Err(Error::Config {
+                return Err(Error::ParameterFile {
                     location: "study outputs".into(),
                     message: format!(
                         "the output `{}` is named twice (as an output or a parameter)",

@@ -62,9 +62,9 @@ impl Shard {
     /// `K/N` as `--shard K/N` writes it, K from 0 to N − 1.
     ///
     /// # Errors
-    /// [`Error::Config`] for text that is not `K/N` with integers, else as [`new`](Self::new).
+    /// [`Error::ParameterFile`] for text that is not `K/N` with integers, else as [`new`](Self::new).
     pub fn parse(text: &str) -> Result<Self, Error> {
-        let bad = || Error::Config {
+        let bad = || Error::ParameterFile {
             location: "--shard".into(),
             message: format!(
                 "`{text}` is not K/N with integers 0 ≤ K < N (e.g. 0/4 … 3/4 for four shards)"
@@ -86,24 +86,28 @@ impl Shard {
     /// `None` when neither is set (a study on one machine).
     ///
     /// # Errors
-    /// [`Error::Config`] naming the variable for a value that is not an integer, a missing
+    /// [`Error::ParameterFile`] naming the variable for a value that is not an integer, a missing
     /// count, or an index out of range.
     pub fn from_vars(var: impl Fn(&str) -> Option<String>) -> Result<Option<Self>, Error> {
         let int = |name: &str| -> Result<Option<usize>, Error> {
             match var(name) {
                 None => Ok(None),
-                Some(v) => v.trim().parse().map(Some).map_err(|_| Error::Config {
-                    location: format!("environment variable {name}"),
-                    message: format!("`{v}` is not a non-negative integer"),
-                }),
+                Some(v) => v
+                    .trim()
+                    .parse()
+                    .map(Some)
+                    .map_err(|_| Error::ParameterFile {
+                        location: format!("environment variable {name}"),
+                        message: format!("`{v}` is not a non-negative integer"),
+                    }),
             }
         };
-        let need = |name: &str, for_: &str| Error::Config {
+        let need = |name: &str, for_: &str| Error::ParameterFile {
             location: format!("environment variable {name}"),
             message: format!("{for_} is set but {name} is not: the number of shards is needed"),
         };
         let wrap = |r: Result<Self, Error>, what: &str| {
-            r.map_err(|e| Error::Config {
+            r.map_err(|e| Error::ParameterFile {
                 location: what.to_string(),
                 message: e.to_string(),
             })
@@ -112,7 +116,7 @@ impl Shard {
             let count = int("SLURM_ARRAY_TASK_COUNT")?
                 .ok_or_else(|| need("SLURM_ARRAY_TASK_COUNT", "SLURM_ARRAY_TASK_ID"))?;
             let min = int("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
-            let index = id.checked_sub(min).ok_or_else(|| Error::Config {
+            let index = id.checked_sub(min).ok_or_else(|| Error::ParameterFile {
                 location: "environment variable SLURM_ARRAY_TASK_ID".into(),
                 message: format!("{id} is below SLURM_ARRAY_TASK_MIN = {min}"),
             })?;
@@ -153,10 +157,10 @@ impl fmt::Display for Shard {
 /// The rows are sorted by case; the timings are added (wall time as the longest shard's).
 ///
 /// # Errors
-/// [`Error::Config`] naming the first mismatch: different columns or case counts, a case given
+/// [`Error::ParameterFile`] naming the first mismatch: different columns or case counts, a case given
 /// twice, or the missing cases (the first ten of them, and how many).
 pub fn merge(parts: Vec<StudyResults>) -> Result<StudyResults, Error> {
-    let bad = |message: String| Error::Config {
+    let bad = |message: String| Error::ParameterFile {
         location: "merge".into(),
         message,
     };

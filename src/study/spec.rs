@@ -44,14 +44,14 @@ use std::path::{Path, PathBuf};
 /// ```
 ///
 /// # Errors
-/// [`Error::Config`] naming the key for a path that does not exist, a value there that is not a
+/// [`Error::ParameterFile`] naming the key for a path that does not exist, a value there that is not a
 /// number, or a type that does not serialise to a table.
 pub fn with_overrides<'a, T, I>(base: &T, overrides: I) -> Result<T, Error>
 where
     T: Serialize + DeserializeOwned,
     I: IntoIterator<Item = (&'a str, f64)>,
 {
-    let bad = |key: &str, message: String| Error::Config {
+    let bad = |key: &str, message: String| Error::ParameterFile {
         location: format!("override `{key}`"),
         message,
     };
@@ -106,7 +106,7 @@ where
             }
         }
     }
-    T::deserialize(root).map_err(|e| Error::Config {
+    T::deserialize(root).map_err(|e| Error::ParameterFile {
         location: "overrides".into(),
         message: e.to_string(),
     })
@@ -188,11 +188,11 @@ impl StudySpec {
     /// relative `parameters` path is taken from.
     ///
     /// # Errors
-    /// [`Error::Config`] for a syntax error, an unknown key, a missing or inconsistent setting
+    /// [`Error::ParameterFile`] for a syntax error, an unknown key, a missing or inconsistent setting
     /// (a grid parameter without `values` or `from`/`to`/`count`, a random sampling without
     /// `seed` and `cases`), a name unfit for a file name; the design's own errors.
     pub fn parse(text: &str, location: &str, dir: &Path) -> Result<Self, Error> {
-        let bad = |message: String| Error::Config {
+        let bad = |message: String| Error::ParameterFile {
             location: location.to_string(),
             message,
         };
@@ -287,11 +287,11 @@ impl StudySpec {
     /// Reads a study file.
     ///
     /// # Errors
-    /// [`Error::Io`] if it cannot be read; otherwise as [`parse`](Self::parse).
+    /// [`Error::ParameterFile`] if it cannot be read; otherwise as [`parse`](Self::parse).
     pub fn read(path: &Path) -> Result<Self, Error> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
+        let text = std::fs::read_to_string(path).map_err(|e| Error::ParameterFile {
+            location: path.display().to_string(),
+            message: format!("cannot read the study file: {e}"),
         })?;
         let dir = path.parent().unwrap_or(Path::new("."));
         Self::parse(&text, &path.display().to_string(), dir)
