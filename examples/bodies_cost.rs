@@ -50,8 +50,23 @@ fn run(which: &str) -> Result<Option<f64>, Error> {
     Ok(Some(sum))
 }
 
+/// The command line, as `--help` shows it.
+#[derive(clap::Parser, Debug)]
+#[command(
+    name = "bodies_cost",
+    version,
+    about = "20 000 calls of the pile press's accelerations, for counting instructions \
+             (docs/performance.md)."
+)]
+struct Cli {
+    /// none: build the models only (the start-up to subtract); points: as shipped; bodies: with
+    /// the boom and counterweight as rigid bodies
+    #[arg(value_parser = ["none", "points", "bodies"])]
+    model: String,
+}
+
 fn main() -> ExitCode {
-    let which = std::env::args().nth(1).unwrap_or_default();
+    let which = <Cli as clap::Parser>::parse().model;
     match run(&which) {
         Ok(Some(sum)) => {
             println!("{which}: Σ q̈₁ = {sum:e} over {CALLS} calls");

@@ -20,7 +20,7 @@
 //! `n = 0` counts the start-up, the model's construction and the reference check.
 //! `docs/performance.md` reports the figures.
 //!
-//! Usage: `jacobian_cost <function> <count>`; `jacobian_cost` alone lists the functions.
+//! Usage: `jacobian_cost <function> <count>`; `jacobian_cost --help` lists the functions.
 
 #[path = "../tests/support/pile_press_closed_form.rs"]
 mod closed_form;
@@ -45,23 +45,25 @@ const FUNCTIONS: [&str; 7] = [
     "state_jacobian_generic_energies",
 ];
 
+/// The command line, as `--help` shows it.
+#[derive(clap::Parser, Debug)]
+#[command(
+    name = "jacobian_cost",
+    version,
+    about = "Calls one function of the pile press's Jacobian benches a number of times, for \
+             counting instructions (docs/performance.md)."
+)]
+struct Cli {
+    /// The function to call
+    #[arg(value_parser = FUNCTIONS)]
+    function: String,
+    /// How many calls (0: the start-up alone, to subtract)
+    count: u64,
+}
+
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let usage = || {
-        eprintln!(
-            "usage: jacobian_cost <function> <count>\nfunctions: {}",
-            FUNCTIONS.join(", ")
-        );
-        ExitCode::FAILURE
-    };
-    let (name, count) = match args.as_slice() {
-        [name, count] => match count.parse::<u64>() {
-            Ok(count) if FUNCTIONS.contains(&name.as_str()) => (name.as_str(), count),
-            _ => return usage(),
-        },
-        _ => return usage(),
-    };
-    match run(name, count) {
+    let cli = <Cli as clap::Parser>::parse();
+    match run(&cli.function, cli.count) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("jacobian_cost: {e}");

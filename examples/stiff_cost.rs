@@ -96,14 +96,30 @@ fn boom_lift(stiff: bool, solver: &str) -> Option<Result<Stats, Error>> {
     Some(run.map(|r| r.stats).map_err(|f| f.error))
 }
 
+/// The command line, as `--help` shows it.
+#[derive(clap::Parser, Debug)]
+#[command(
+    name = "stiff_cost",
+    version,
+    about = "One run of a case with a solver, for counting its instructions (docs/integrators.md)."
+)]
+struct Cli {
+    /// The machine and its variant
+    #[arg(value_parser = ["default", "stiff", "lift-default", "lift-stiff"])]
+    case: String,
+    /// The integrator (none: build the model and stop, the start-up to subtract)
+    #[arg(value_parser = ["none", "dopri5", "rodas4"])]
+    solver: String,
+}
+
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let solver = args.get(1).map_or("", String::as_str);
-    let outcome = match args.first().map(String::as_str) {
-        Some("default") => pile_press(PilePressParams::zyj860b(), solver),
-        Some("stiff") => pile_press(PilePressParams::zyj860b_stiff(), solver),
-        Some("lift-default") => boom_lift(false, solver),
-        Some("lift-stiff") => boom_lift(true, solver),
+    let cli = <Cli as clap::Parser>::parse();
+    let solver = cli.solver.as_str();
+    let outcome = match cli.case.as_str() {
+        "default" => pile_press(PilePressParams::zyj860b(), solver),
+        "stiff" => pile_press(PilePressParams::zyj860b_stiff(), solver),
+        "lift-default" => boom_lift(false, solver),
+        "lift-stiff" => boom_lift(true, solver),
         _ => None,
     };
     match outcome {
