@@ -1,7 +1,8 @@
 //! Explicit against implicit on both machines (issue 13, item 4): the pile press's 45-s scenario
 //! on its defaults and its stiff variant (`PilePressParams::zyj860b_stiff`, the slewing brake
-//! regularised at 0.01 rad/s), and the boom lift's 15-s scenario on its defaults and its stiff
-//! variant (`HydraulicBoomLift::jlg_660sj_stiff`, the chamber pressure as a state at the oil's
+//! regularised at 0.01 rad/s), and the boom lift's 15-s scenario on the machine of issue 13
+//! (`issue13_lift`: SD1 axial, the former column damping; the defaults have moved since) and its
+//! stiff variant (`HydraulicBoomLift::jlg_660sj_stiff`, the chamber pressure as a state at the oil's
 //! bulk modulus with an ideal relief valve), each with Dopri5 and with Rodas4 (exact Jacobian;
 //! `N × N` factorisations on the Lagrangian path, 7 × 7 on the hydraulic one) at tolerances
 //! that reach about the same accuracy. Before them, the boom lift's relief-valve override swept
@@ -17,14 +18,14 @@
 //! explicit reference would take millions of steps held by stability alone), and its runs have
 //! no maximum step either (the scenario's default 10 ms cap is for the plotted outputs).
 //!
-//! Run: `cargo bench -p lagrangian-benches --bench stiff` (about 8 minutes: the explicit run of the stiff pile press
-//! takes ~20 s per iteration).
+//! Run: `cargo bench -p lagrangian-benches --bench stiff` (about 8 minutes: the explicit run of
+//! the stiff pile press takes ~20 s per iteration).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use lagrangian::integrate::{Dopri5, Options, Rodas4, Solver, Stats};
 use lagrangian::models::boom_lift::hydraulic::{HydraulicBoomLift, ReliefValve, OIL_BULK_MODULUS};
 use lagrangian::models::boom_lift::scenario::{self as boom, Method, RunOptions, ScenarioRun};
-use lagrangian::models::boom_lift::{BoomLift, BoomLiftParams};
+use lagrangian::models::boom_lift::{BoomLift, BoomLiftParams, Sd1Axis, Sd1Mass};
 use lagrangian::models::pile_press::{PilePress, PilePressParams, PilePressRun, Scenario};
 use nalgebra::SVector;
 use std::time::Duration;
@@ -163,8 +164,22 @@ fn lift_report(name: &str, reference: &ScenarioRun, run: &ScenarioRun) {
     );
 }
 
-fn hydraulic(override_pressure: f64) -> HydraulicBoomLift {
+/// The boom lift that docs/integrators.md's figures were measured on (issue 13), kept so that
+/// they stay reproducible after the defaults moved (issue 19, docs/models/boom-lift.md): SD1
+/// axial on the telescope and tip, the base pin at the 1.10 m calibrated for that reading, and
+/// the oil column's former damping of 1e5 N·s/m (the stiff variant has no column damping).
+/// `HydraulicBoomLift::jlg_660sj_stiff` is the same machine with the oil at its own modulus.
+fn issue13_lift() -> BoomLiftParams {
     let mut p = BoomLiftParams::jlg_660sj();
+    p.telescope.sd1_axis = Sd1Axis::Axial;
+    p.telescope.sd1_mass = Sd1Mass::TelescopeAndTip;
+    p.cylinder.base_pin[1] = 1.10;
+    p.cylinder.damping = 1.0e5;
+    p
+}
+
+fn hydraulic(override_pressure: f64) -> HydraulicBoomLift {
+    let mut p = issue13_lift();
     p.cylinder.bulk_modulus = OIL_BULK_MODULUS;
     let relief = ReliefValve {
         override_pressure,
@@ -208,9 +223,7 @@ fn boom_lift(c: &mut Criterion) {
     let cases = [
         (
             "boom_lift_default",
-            Lift::Column(Box::new(
-                BoomLift::new(BoomLiftParams::jlg_660sj()).expect("valid model"),
-            )),
+            Lift::Column(Box::new(BoomLift::new(issue13_lift()).expect("valid model"))),
             Method::Dopri5,
         ),
         (

@@ -20,7 +20,7 @@
 use lagrangian::integrate::{Dopri5, Options, Rodas4, Stats};
 use lagrangian::models::boom_lift::hydraulic::HydraulicBoomLift;
 use lagrangian::models::boom_lift::scenario::{self, Method, RunOptions};
-use lagrangian::models::boom_lift::{BoomLift, BoomLiftParams};
+use lagrangian::models::boom_lift::{BoomLift, BoomLiftParams, Sd1Axis, Sd1Mass};
 use lagrangian::models::pile_press::{PilePress, PilePressParams, Scenario};
 use lagrangian::Error;
 use std::process::ExitCode;
@@ -84,7 +84,15 @@ fn boom_lift(stiff: bool, solver: &str) -> Option<Result<Stats, Error>> {
         }
         scenario::run_hydraulic(&lift, &opts)
     } else {
-        let lift = match BoomLift::new(BoomLiftParams::jlg_660sj()) {
+        // The machine of benches/stiff.rs's `issue13_lift`, on which docs/integrators.md's
+        // figures were measured: SD1 axial on the telescope and tip, the base pin at 1.10 m, the
+        // former column damping (the defaults have moved since, issue 19).
+        let mut p = BoomLiftParams::jlg_660sj();
+        p.telescope.sd1_axis = Sd1Axis::Axial;
+        p.telescope.sd1_mass = Sd1Mass::TelescopeAndTip;
+        p.cylinder.base_pin[1] = 1.10;
+        p.cylinder.damping = 1.0e5;
+        let lift = match BoomLift::new(p) {
             Ok(l) => l,
             Err(e) => return Some(Err(e)),
         };
