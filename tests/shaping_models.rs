@@ -203,3 +203,42 @@ fn boom_lift_shaped_flow_leaves_less_oscillation() -> Result<(), Error> {
     }
     Ok(())
 }
+
+/// A start shaper with impulses closer than a riser's ramp (`STEP_RAMP`, 1 ms): the convolved
+/// shapers of two modes 0.8 % apart put their middle impulses 0.69 ms apart, as the EI shapers
+/// of the boom lift's 5.55 and 6.07 Hz modes do. The flow is still the staircase: at every time
+/// outside the ramps it is `q₀` times the sum of the impulses before it, it never falls while it
+/// opens, and, with the stop shaped by the same shaper, its volume is the unshaped one.
+#[test]
+fn boom_lift_shaped_flow_takes_impulses_closer_than_a_riser() -> Result<(), Error> {
+    use lagrangian::models::boom_lift::STEP_RAMP;
+    let w = 2.0 * std::f64::consts::PI * 6.0;
+    let start = Shaper::zv(w, 0.0)?.convolve(&Shaper::zv(w * 1.0083, 0.0)?);
+    let imp = start.impulses().to_vec();
+    assert_eq!(imp.len(), 4);
+    let gap = imp[2].time - imp[1].time;
+    assert!(gap > 0.0 && gap < STEP_RAMP, "{gap}");
+    let p = BoomLiftParams::jlg_660sj();
+    let lift = BoomLift::new(p.clone())?;
+    // The stop shaped too, so that the flow's volume is the unshaped one's.
+    let shaped = lift.with_shaped_flow(&start, &start, 16.0)?;
+    let q0 = lift.flow().value(0.0);
+    for k in 0..imp.len() {
+        // Halfway between impulse k and the next (or 10 ms after the last).
+        let t = imp
+            .get(k + 1)
+            .map_or(imp[k].time + 0.01, |n| 0.5 * (imp[k].time + n.time));
+        if k + 1 < imp.len() && imp[k + 1].time - imp[k].time < STEP_RAMP {
+            continue; // inside two overlapping ramps
+        }
+        let want: f64 = imp[..=k].iter().map(|i| i.amplitude).sum::<f64>() * q0;
+        let got = shaped.flow().value(t);
+        assert!((got - want).abs() < 1e-15, "t = {t}: {got} vs {want}");
+    }
+    let flow = p.shaped_flow(&start, &start)?;
+    let rising: Vec<_> = flow.iter().take_while(|f| f[0] < 1.0).collect();
+    assert!(rising.windows(2).all(|w| w[1][1] >= w[0][1] - 1e-18));
+    let (v0, v1) = (lift.flow().integral(16.0), shaped.flow().integral(16.0));
+    assert!((v0 - v1).abs() < 1e-12 * v0, "{v0} vs {v1}");
+    Ok(())
+}

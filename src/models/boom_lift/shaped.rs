@@ -18,7 +18,8 @@ impl BoomLiftParams {
     /// the first point `(t₀, q₀)` (the valve is closed in the static state the run starts
     /// from) and is piecewise linear after it. The step is convolved with `start` — a staircase
     /// `Σ Aᵢ q₀ H(t − t₀ − tᵢ)`, each riser after the first a ramp of [`STEP_RAMP`] centred on
-    /// its time — and the rest of the profile, `P(t) − q₀`, with `stop` ([`Shaper::apply`]).
+    /// its time (narrower for an impulse closer than half of it to the first; overlapping where
+    /// impulses are closer than it) — and the rest of the profile, `P(t) − q₀`, with `stop` ([`Shaper::apply`]).
     /// The total volume, hence the cylinder's stroke, is that of the unshaped flow.
     ///
     /// ```
@@ -34,32 +35,37 @@ impl BoomLiftParams {
     /// ```
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] naming `scenario.flow` if its first point's time is not
-    /// finite, or if two of the start shaper's impulses are closer than [`STEP_RAMP`]; those of
-    /// [`Shaper::apply`] and [`Profile::new`].
+    /// Those of [`Profile::new`] (the flow points, the staircase) and [`Shaper::apply`].
     pub fn shaped_flow(&self, start: &Shaper, stop: &Shaper) -> Result<Vec<[f64; 2]>, Error> {
         let flow = Profile::new(&self.flow_points())?;
         let (t0, q0) = flow.points()[0];
         let imp = start.impulses();
-        if imp.windows(2).any(|w| w[1].time - w[0].time < STEP_RAMP) {
-            return Err(Error::invalid_parameter(
-                "scenario.flow",
-                t0,
-                format!(
-                    "a start shaper whose impulses are at least {} s apart (each step of the \
-                     shaped step is a ramp that long)",
-                    Short(STEP_RAMP)
-                ),
-            ));
-        }
-        // The staircase: flat at Σ_{j<i} Aⱼ q₀ up to tᵢ − δ/2, ramped to Σ_{j≤i} by tᵢ + δ/2.
-        let mut level = imp[0].amplitude * q0;
-        let mut stairs = vec![(t0, level)];
-        for i in &imp[1..] {
-            stairs.push((t0 + i.time - 0.5 * STEP_RAMP, level));
-            level += i.amplitude * q0;
-            stairs.push((t0 + i.time + 0.5 * STEP_RAMP, level));
-        }
+        // The staircase: the first impulse a step at t₀, each later one a ramp centred on its
+        // time, of width δ = STEP_RAMP or less where the impulse lies closer than δ/2 to the
+        // first one (so that no ramp starts before t₀); centred ramps keep each impulse's
+        // volume, hence the stroke, exact. Ramps may overlap: the shapers of modes a few per
+        // cent apart (the boom lift's 5.55 and 6.07 Hz), convolved, put impulses a fraction of
+        // δ apart, and the sum of the ramps is still piecewise linear, with a breakpoint at
+        // each ramp's ends.
+        let ramps: Vec<(f64, f64, f64)> = imp[1..]
+            .iter()
+            .map(|i| {
+                let width = STEP_RAMP.min(2.0 * (i.time - imp[0].time));
+                let centre = t0 + i.time;
+                (centre - 0.5 * width, centre + 0.5 * width, i.amplitude * q0)
+            })
+            .collect();
+        let level = |t: f64| {
+            ramps.iter().fold(imp[0].amplitude * q0, |sum, &(a, b, dq)| {
+                sum + dq * ((t - a) / (b - a)).clamp(0.0, 1.0)
+            })
+        };
+        let mut knots: Vec<f64> = std::iter::once(t0)
+            .chain(ramps.iter().flat_map(|&(a, b, _)| [a, b]))
+            .collect();
+        knots.sort_by(f64::total_cmp);
+        knots.dedup();
+        let stairs: Vec<(f64, f64)> = knots.iter().map(|&t| (t, level(t))).collect();
         let stairs = Profile::new(&stairs)?;
         let rest: Vec<(f64, f64)> = flow.points().iter().map(|&(t, y)| (t, y - q0)).collect();
         let rest = stop.apply(&Profile::new(&rest)?)?;
