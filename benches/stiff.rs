@@ -223,7 +223,9 @@ fn boom_lift(c: &mut Criterion) {
     let cases = [
         (
             "boom_lift_default",
-            Lift::Column(Box::new(BoomLift::new(issue13_lift()).expect("valid model"))),
+            Lift::Column(Box::new(
+                BoomLift::new(issue13_lift()).expect("valid model"),
+            )),
             Method::Dopri5,
         ),
         (

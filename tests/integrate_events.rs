@@ -374,3 +374,15 @@ fn stop_times_one_ulp_apart_are_landed_without_underflow() -> Result<(), Error> 
     }
     Ok(())
 }
+
+/// Problems and events can be shared by threads (issue 15, item 5): their closures are
+/// `Send + Sync`, so a study can hand one problem to many workers. A compile-time check.
+#[test]
+fn problems_and_events_are_send_and_sync() {
+    fn shared<T: Send + Sync>() {}
+    shared::<lagrangian::integrate::Problem<'static, 2, 1>>();
+    shared::<lagrangian::integrate::Event<'static, 2, 1>>();
+    shared::<lagrangian::integrate::LagrangianProblem<'static, 2>>();
+    shared::<lagrangian::integrate::LagrangianEvent<'static, 2>>();
+    shared::<lagrangian::integrate::Solution<2, 2>>();
+}

@@ -56,9 +56,11 @@ impl BoomLiftParams {
             })
             .collect();
         let level = |t: f64| {
-            ramps.iter().fold(imp[0].amplitude * q0, |sum, &(a, b, dq)| {
-                sum + dq * ((t - a) / (b - a)).clamp(0.0, 1.0)
-            })
+            ramps
+                .iter()
+                .fold(imp[0].amplitude * q0, |sum, &(a, b, dq)| {
+                    sum + dq * ((t - a) / (b - a)).clamp(0.0, 1.0)
+                })
         };
         let mut knots: Vec<f64> = std::iter::once(t0)
             .chain(ramps.iter().flat_map(|&(a, b, _)| [a, b]))
