@@ -77,7 +77,7 @@ mod app {
         BoomLift, BoomLiftParams, BoomLiftSample, CylinderModel, PrescribedBoomLift,
     };
     use lagrangian::models::SimulationFailure;
-    use lagrangian::output::{Coordinate, CsvTable, Derivative, RunMetadata, SolverMetadata};
+    use lagrangian::output::{CsvTable, Derivative, RunMetadata, SolverMetadata};
     use lagrangian::plot::Reference;
     use lagrangian::Error;
     use std::path::{Path, PathBuf};
@@ -636,14 +636,6 @@ mod app {
         error
     }
 
-    /// The coordinates as the CSV header names them (`q1_theta_boom_luffing [rad]`, …), in
-    /// the order of `lagrangian::models::boom_lift::COORDINATE_NAMES`.
-    const COORDINATES: [Coordinate; 3] = [
-        Coordinate::new("theta_boom_luffing", "rad"),
-        Coordinate::new("u_telescope", "m"),
-        Coordinate::new("phi_platform_tilt", "rad"),
-    ];
-
     /// boom_lift.csv: every output at every sample; header and values from one column list.
     fn write_csv(path: &Path, samples: &[BoomLiftSample]) -> Result<(), Error> {
         type Wrench = fn(&BoomLiftSample) -> &lagrangian::models::boom_lift::Wrench;
@@ -656,8 +648,16 @@ mod app {
         ];
         let mut table = CsvTable::<BoomLiftSample>::new()
             .column("t", "s", |s| s.t)
-            .coordinates(&COORDINATES, Derivative::Position, |s, i| s.q[i])
-            .coordinates(&COORDINATES, Derivative::Velocity, |s, i| s.qd[i])
+            .coordinates(
+                &lagrangian::models::boom_lift::CSV_COORDINATES,
+                Derivative::Position,
+                |s, i| s.q[i],
+            )
+            .coordinates(
+                &lagrangian::models::boom_lift::CSV_COORDINATES,
+                Derivative::Velocity,
+                |s, i| s.qd[i],
+            )
             .column("cyl_length", "m", |s| s.cylinder.length)
             .column("cyl_stroke", "m", |s| s.cylinder.stroke)
             .column("piston_velocity", "m/s", |s| s.cylinder.velocity)
@@ -682,6 +682,14 @@ mod app {
             .column("pivot_pin_Fy", "N", |s| s.pivot_pin[1])
             .column("cyl_pin_Fx", "N", |s| s.cylinder_pin[0])
             .column("cyl_pin_Fy", "N", |s| s.cylinder_pin[1])
+            // The same joint and pin forces in the boom's own frame (x along the boom), as
+            // MapleSim resolves them: the paper's "boom F_x" is boom_root_axial.
+            .column("boom_root_axial", "N", |s| s.boom_root_local.fx)
+            .column("boom_root_normal", "N", |s| s.boom_root_local.fy)
+            .column("pivot_pin_axial", "N", |s| s.pivot_pin_local[0])
+            .column("pivot_pin_normal", "N", |s| s.pivot_pin_local[1])
+            .column("cyl_pin_axial", "N", |s| s.cylinder_pin_local[0])
+            .column("cyl_pin_normal", "N", |s| s.cylinder_pin_local[1])
             .column("sum_m_ax", "N", |s| s.inertial_force[0])
             .column("sum_m_ay", "N", |s| s.inertial_force[1])
             .column("ne_res_theta", "N*m", |s| s.newton_euler_residual[0])

@@ -57,7 +57,7 @@ mod app {
     use lagrangian::integrate::{Dopri5, Options, Rodas4};
     use lagrangian::models::pile_press::config::{defaults_toml, read_config, PilePressConfig};
     use lagrangian::models::pile_press::{PilePress, PilePressRun, Sample, Summary};
-    use lagrangian::output::{Coordinate, CsvTable, Derivative, RunMetadata, SolverMetadata};
+    use lagrangian::output::{CsvTable, Derivative, RunMetadata, SolverMetadata};
     use lagrangian::plot::Reference;
     use lagrangian::Error;
     use std::path::{Path, PathBuf};
@@ -545,25 +545,26 @@ mod app {
         lagrangian::models::pile_press::comparison::comparison_markdown(model, s)
     }
 
-    /// The coordinates as the CSV header names them (`q3_sway_boom_plane [rad]`, …), in the
-    /// order of `lagrangian::models::pile_press::COORDINATE_NAMES`.
-    const COORDINATES: [Coordinate; 6] = [
-        Coordinate::new("hoist_motor", "rad"),
-        Coordinate::new("pile_lift", "m"),
-        Coordinate::new("sway_boom_plane", "rad"),
-        Coordinate::new("sway_across_boom_plane", "rad"),
-        Coordinate::new("slewing_motor", "rad"),
-        Coordinate::new("slew", "rad"),
-    ];
-
     /// pile_press.csv: every output at every sample; header and values from one column list.
     fn write_csv(path: &Path, run: &PilePressRun) -> Result<(), Error> {
         let xyz = ["X4", "Y4", "Z4"];
         let mut table = CsvTable::<Sample>::new()
             .column("t", "s", |s| s.t)
-            .coordinates(&COORDINATES, Derivative::Position, |s, i| s.q[i])
-            .coordinates(&COORDINATES, Derivative::Velocity, |s, i| s.qd[i])
-            .coordinates(&COORDINATES, Derivative::Acceleration, |s, i| s.qdd[i])
+            .coordinates(
+                &lagrangian::models::pile_press::CSV_COORDINATES,
+                Derivative::Position,
+                |s, i| s.q[i],
+            )
+            .coordinates(
+                &lagrangian::models::pile_press::CSV_COORDINATES,
+                Derivative::Velocity,
+                |s, i| s.qd[i],
+            )
+            .coordinates(
+                &lagrangian::models::pile_press::CSV_COORDINATES,
+                Derivative::Acceleration,
+                |s, i| s.qdd[i],
+            )
             .column("rope_fall_force", "N", |s| s.rope_fall_force)
             .column("rope_fall_force_damped", "N", |s| s.rope_fall_force_damped)
             .column("hook_load", "N", |s| s.hook_load)

@@ -224,6 +224,15 @@ pub struct Modes {
 /// The coordinates' names, for tables and plots.
 pub const COORDINATE_NAMES: [&str; DOF] = ["θ boom luffing", "u SD1", "φ platform tilt"];
 
+/// The coordinates as CSV column names with their units ([`crate::output`]), in the order of
+/// [`COORDINATE_NAMES`]: `q1_theta_boom_luffing [rad]` and so on.
+#[cfg(feature = "io")]
+pub const CSV_COORDINATES: [crate::output::Coordinate; DOF] = [
+    crate::output::Coordinate::new("theta_boom_luffing", "rad"),
+    crate::output::Coordinate::new("u_telescope", "m"),
+    crate::output::Coordinate::new("phi_platform_tilt", "rad"),
+];
+
 /// The static equilibrium at the start of the scenario.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StaticState {

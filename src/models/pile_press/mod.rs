@@ -75,6 +75,18 @@ pub const COORDINATE_NAMES: [&str; 6] = [
     "q6 slew",
 ];
 
+/// The coordinates as CSV column names with their units ([`crate::output`]), in the order of
+/// [`COORDINATE_NAMES`]: `q3_sway_boom_plane [rad]` and so on.
+#[cfg(feature = "io")]
+pub const CSV_COORDINATES: [crate::output::Coordinate; 6] = [
+    crate::output::Coordinate::new("hoist_motor", "rad"),
+    crate::output::Coordinate::new("pile_lift", "m"),
+    crate::output::Coordinate::new("sway_boom_plane", "rad"),
+    crate::output::Coordinate::new("sway_across_boom_plane", "rad"),
+    crate::output::Coordinate::new("slewing_motor", "rad"),
+    crate::output::Coordinate::new("slew", "rad"),
+];
+
 /// Number of kinetic coordinates: 3 Cartesian components for each of m₂, m₃, m₄ and the three
 /// rotor angles q₁ (θ₁), q₅ (θ₅), q₆ (θ₂₁).
 pub const KINETIC_COORDINATES: usize = 12;
