@@ -107,9 +107,10 @@ mod app {
     }
 
     /// The integrators' settings `(rtol, atol, max_step)`, as run and as summary.json's
-    /// `metadata.solver` records them: Dopri5 as `PilePress::simulate` runs it.
-    const DOPRI5: (f64, f64, f64) = (1e-9, 1e-9, 0.01);
-    const RODAS4: (f64, f64, f64) = (1e-8, 1e-8, 0.01);
+    /// `metadata.solver` records them: the library's, as `PilePress::simulate_auto` runs them.
+    use lagrangian::models::pile_press::{
+        AutoSolver, DOPRI5_SETTINGS as DOPRI5, RODAS4_SETTINGS as RODAS4,
+    };
 
     /// summary.json's record of the integrator `method` (`Dopri5` or `Rodas4`).
     fn solver_metadata(method: &str) -> SolverMetadata {
@@ -142,20 +143,19 @@ mod app {
         match choice {
             SolverChoice::Dopri5 => dopri5().map(|run| (run, "Dopri5")),
             SolverChoice::Rodas4 => rodas4(),
-            SolverChoice::Auto => match dopri5() {
-                Ok(run) => match run.stats.stiffness_detected_at {
-                    Some(t) => {
-                        println!(
-                            "Dopri5's stiffness test fired at t = {t:.2} s ({} steps): running \
-                             Rodas4 instead (--solver dopri5 keeps Dopri5)",
-                            run.stats.accepted
-                        );
-                        rodas4()
-                    }
-                    None => Ok((run, "Dopri5")),
-                },
-                Err(f) => Err(f),
-            },
+            SolverChoice::Auto => model.simulate_auto().map(|(run, chosen)| match chosen {
+                AutoSolver::Dopri5 => (run, "Dopri5"),
+                AutoSolver::Rodas4 {
+                    stiffness_at,
+                    dopri5_steps,
+                } => {
+                    println!(
+                        "Dopri5's stiffness test fired at t = {stiffness_at:.2} s ({dopri5_steps} \
+                         steps): running Rodas4 instead (--solver dopri5 keeps Dopri5)"
+                    );
+                    (run, "Rodas4")
+                }
+            }),
         }
     }
 

@@ -7,7 +7,6 @@
 //! pile_press`, then copy `target/pile_press/comparison.md` to `docs/models/pile-press/` and its
 //! tables (up to the mode table) between the markers of `docs/models/pile-press.md`.
 
-use lagrangian::integrate::Rodas4;
 use lagrangian::linear::DampedModeKind;
 use lagrangian::models::pile_press::comparison::{
     comparison_markdown, comparison_rows, hook_reading_markdown,
@@ -33,16 +32,8 @@ fn between<'a>(doc: &'a str, begin: &str, end: &str) -> &'a str {
 
 fn rendered() -> (String, String) {
     let m = PilePress::new(PilePressParams::zyj860b(), Scenario::paper()).unwrap();
-    // The example's default `--solver auto`: Dopri5, and Rodas4 (rtol = atol = 1e-8, steps
-    // ≤ 10 ms) when Dopri5's stiffness test fires, as it does on the defaults near 39.9 s.
-    let mut run = m.simulate().unwrap();
-    if run.stats.stiffness_detected_at.is_some() {
-        let options = Rodas4::default_options()
-            .rtol(1e-8)
-            .atol(1e-8)
-            .max_step(0.01);
-        run = m.simulate_with(&Rodas4::new(options).unwrap()).unwrap();
-    }
+    // The example's default `--solver auto`.
+    let (run, _) = m.simulate_auto().unwrap();
     let s = run.summary(&m).unwrap();
     let table = comparison_markdown(&m, &s);
     let modes = lagrangian::linear::format_mode_table(&s.modes);

@@ -55,7 +55,10 @@ pub use footsteps::{
     SectorRange, TABLE1_PAPER, TABLE4_MEASURED,
 };
 pub use params::{HookStiffness, PilePressParams, STIFF_SLIP_SPEED};
-pub use run::{PilePressRun, Sample, Summary, Table1Row, Table4Row};
+pub use run::{
+    AutoSolver, PilePressRun, Sample, Summary, Table1Row, Table4Row, DOPRI5_SETTINGS,
+    RODAS4_SETTINGS,
+};
 pub use scenario::{Scenario, BYTES_PER_SAMPLE, MAX_OUTPUT_SAMPLES};
 pub use shaped::CommandShapers;
 

@@ -4,7 +4,9 @@
 use super::footsteps::{footstep_forces, footstep_forces_dynamic, TABLE1_PAPER, TABLE4_MEASURED};
 use super::PilePress;
 use crate::analysis::{phase_coefficients, sector_stats, window_stats, PhaseCoefficient};
-use crate::integrate::{uniform_grid, Dopri5, Options, Problem, SecondOrder, Solver, Stats};
+use crate::integrate::{
+    uniform_grid, Dopri5, Options, Problem, Rodas4, SecondOrder, Solver, Stats,
+};
 use crate::kinematics::coordinate_motion;
 use crate::linear::{mode_table, ModeRow};
 use crate::models::SimulationFailure;
@@ -84,19 +86,64 @@ impl PilePress {
     }
 }
 
+/// `(rtol, atol, max_step [s])` of [`PilePress::simulate`]'s Dormand–Prince run.
+pub const DOPRI5_SETTINGS: (f64, f64, f64) = (1e-9, 1e-9, 0.01);
+/// `(rtol, atol, max_step [s])` of the Rodas4 run [`PilePress::simulate_auto`] switches to.
+pub const RODAS4_SETTINGS: (f64, f64, f64) = (1e-8, 1e-8, 0.01);
+
+/// The integrator that [`PilePress::simulate_auto`] ran.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AutoSolver {
+    /// Dormand–Prince at [`DOPRI5_SETTINGS`]: its stiffness test never fired.
+    Dopri5,
+    /// Rodas4 at [`RODAS4_SETTINGS`], because Dopri5's stiffness test fired.
+    Rodas4 {
+        /// When the test fired \[s\].
+        stiffness_at: f64,
+        /// Dopri5's accepted steps up to the end of its run.
+        dopri5_steps: usize,
+    },
+}
+
+fn options((rtol, atol, max_step): (f64, f64, f64)) -> Options {
+    Options::default().rtol(rtol).atol(atol).max_step(max_step)
+}
+
 impl PilePress {
     /// Runs the scenario from the static equilibrium with the default solver: Dormand–Prince
-    /// 5(4), `rtol = atol = 1e-9`, steps ≤ 10 ms, every phase switch a stop time, outputs every
-    /// [`Scenario::output_step`](super::Scenario::output_step).
+    /// 5(4) at [`DOPRI5_SETTINGS`] (`rtol = atol = 1e-9`, steps ≤ 10 ms), every phase switch a
+    /// stop time, outputs every [`Scenario::output_step`](super::Scenario::output_step).
     ///
     /// # Errors
     /// A [`SimulationFailure`]: the integrator's [`Error`] (with the time the solution reached)
     /// or an output error, and the outputs at every output time reached before it (`?` turns it
     /// into the [`Error`]).
     pub fn simulate(&self) -> Result<PilePressRun, SimulationFailure<PilePressRun>> {
-        let solver = Dopri5::new(Options::default().rtol(1e-9).atol(1e-9).max_step(0.01))
+        let solver = Dopri5::new(options(DOPRI5_SETTINGS))
             .map_err(|e| SimulationFailure::new(e, PilePressRun::empty()))?;
         self.simulate_with(&solver)
+    }
+
+    /// The scenario as the example's default `--solver auto` runs it: [`simulate`](Self::simulate),
+    /// and again with Rodas4 at [`RODAS4_SETTINGS`] (exact Jacobian) if Dopri5's stiffness test
+    /// fired (on the defaults it does, near 39.9 s, in the slewing brake's stick phase).
+    ///
+    /// # Errors
+    /// As [`simulate`](Self::simulate), of the run that was kept.
+    pub fn simulate_auto(
+        &self,
+    ) -> Result<(PilePressRun, AutoSolver), SimulationFailure<PilePressRun>> {
+        let run = self.simulate()?;
+        let Some(stiffness_at) = run.stats.stiffness_detected_at else {
+            return Ok((run, AutoSolver::Dopri5));
+        };
+        let solver = Rodas4::new(options(RODAS4_SETTINGS))
+            .map_err(|e| SimulationFailure::new(e, PilePressRun::empty()))?;
+        let chosen = AutoSolver::Rodas4 {
+            stiffness_at,
+            dopri5_steps: run.stats.accepted,
+        };
+        Ok((self.simulate_with(&solver)?, chosen))
     }
 
     /// Runs the scenario with any solver of the shared integrator.
