@@ -16,7 +16,7 @@ use lagrangian::linear;
 use lagrangian::models::pile_press::rigid::{BodyInertias, RigidBodyPilePress};
 use lagrangian::models::pile_press::{PilePress, PilePressParams, Scenario};
 use lagrangian::num_dual::DualVec;
-use lagrangian::{Dynamics, EquationsOfMotion, Lagrangian};
+use lagrangian::{Dynamics, Lagrangian};
 use nalgebra::{vector, Const, SVector};
 use std::hint::black_box;
 
@@ -48,22 +48,7 @@ fn pile_press(c: &mut Criterion) {
     // The same hand-derived terms through the crate's own solve (finite checks and LDLᵀ), so
     // that the ratio measures the derivation alone.
     g.bench_function("closed_form_crate_solve", |b| {
-        b.iter(|| {
-            let t = closed_form::terms(&p, black_box(&q), black_box(&qd));
-            EquationsOfMotion {
-                mass_matrix: t.mass_matrix,
-                velocity_terms: t.velocity_terms,
-                dissipation_forces: t.dissipation_forces,
-                potential_gradient: t.potential_gradient,
-                generalized_forces: zero,
-                // The closed form does not evaluate the energies; their finiteness test is
-                // still part of the solve timed here.
-                kinetic_energy: 0.0,
-                potential_energy: 0.0,
-                dissipation: 0.0,
-            }
-            .accelerations(0.0)
-        })
+        b.iter(|| closed_form::accelerations_crate_solve(&p, black_box(&q), black_box(&qd)))
     });
     g.finish();
 
@@ -168,5 +153,25 @@ fn pile_press_bodies(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, pile_press, pile_press_bodies);
+/// The shipped model's generalized forces alone (hoist and slewing drives, their brakes, the
+/// slewing bearing's friction: `Q` of `Lagrangian::generalized_forces`), in the three phases of
+/// the paper's scenario: both drives running (t = 1 s), the hoist braked and the slewing drive
+/// running (t = 25 s), both braked (t = 35 s); and `accelerations` in the same phases.
+fn pile_press_forces(c: &mut Criterion) {
+    let press = PilePress::new(PilePressParams::zyj860b(), Scenario::paper()).unwrap();
+    let q = vector![12.0, 0.02, 0.04, -0.03, 40.0, 0.08];
+    let qd = vector![50.0, 0.09, 0.1, -0.05, 51.0, 0.1];
+    let mut g = c.benchmark_group("pile_press_forces");
+    for t in [1.0, 25.0, 35.0] {
+        g.bench_function(format!("generalized_forces_t{t}"), |b| {
+            b.iter(|| press.generalized_forces(black_box(t), black_box(&q), black_box(&qd)))
+        });
+        g.bench_function(format!("accelerations_shipped_t{t}"), |b| {
+            b.iter(|| press.accelerations(black_box(t), black_box(&q), black_box(&qd)))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, pile_press, pile_press_bodies, pile_press_forces);
 criterion_main!(benches);

@@ -30,13 +30,20 @@ mod energies;
 use energies::{PaperEnergies, PaperKinematics};
 use lagrangian::linear;
 use lagrangian::models::pile_press::{PilePress, PilePressParams, Scenario};
-use lagrangian::{Dynamics, Error};
+use lagrangian::{Dynamics, Error, Lagrangian};
 use nalgebra::{vector, SVector};
 use std::hint::black_box;
 use std::process::ExitCode;
 
-const FUNCTIONS: [&str; 7] = [
+const FUNCTIONS: [&str; 14] = [
     "accelerations_shipped",
+    "accelerations_shipped_t25",
+    "accelerations_shipped_t35",
+    "generalized_forces_t1",
+    "generalized_forces_t25",
+    "generalized_forces_t35",
+    "closed_form_nalgebra_cholesky",
+    "closed_form_crate_solve",
     "accelerations_kinematics_energies",
     "accelerations_generic_energies",
     "linearize_shipped",
@@ -106,6 +113,15 @@ fn run(name: &str, count: u64) -> Result<(), Error> {
         let (q, qd) = (black_box(&q), black_box(&qd));
         sink += match name {
             "accelerations_shipped" => shipped.accelerations(1.0, q, qd)?[0],
+            "accelerations_shipped_t25" => shipped.accelerations(25.0, q, qd)?[0],
+            "accelerations_shipped_t35" => shipped.accelerations(35.0, q, qd)?[0],
+            "generalized_forces_t1" => shipped.generalized_forces(black_box(1.0), q, qd)[0],
+            "generalized_forces_t25" => shipped.generalized_forces(black_box(25.0), q, qd)[4],
+            "generalized_forces_t35" => shipped.generalized_forces(black_box(35.0), q, qd)[4],
+            "closed_form_nalgebra_cholesky" => {
+                closed_form::accelerations(&p, q, qd, &SVector::zeros()).map_or(f64::NAN, |a| a[0])
+            }
+            "closed_form_crate_solve" => closed_form::accelerations_crate_solve(&p, q, qd)?[0],
             "accelerations_kinematics_energies" => structured.accelerations(0.0, q, qd)?[0],
             "accelerations_generic_energies" => generic.accelerations(0.0, q, qd)?[0],
             "linearize_shipped" => linear::linearize(&shipped, 1.0, q, qd)?.stiffness[(0, 0)],

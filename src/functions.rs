@@ -78,10 +78,17 @@ pub fn atan2<D: DualScalar>(y: D, x: D) -> D {
 /// let near = Dual64::from(0.3).derivative();
 /// assert!((tanh(near).eps - (1.0 - 0.3_f64.tanh().powi(2))).abs() < 1e-15);
 /// ```
+#[inline]
 pub fn tanh<D: DualScalar>(x: D) -> D {
     let r = x.re();
     if r.abs() <= 20.0 {
         x.tanh()
+    } else if D::NDERIV == 0 {
+        // A plain float (no derivative part): beyond |x| = 19.1, tanh(x) rounds to ±1 exactly
+        // (1 − tanh x ≈ 2e^(−2|x|) < 2⁻⁵⁴), so the sign is the value, without the `exp` a dual
+        // needs for its derivatives. A regularised sign far from its slip speed (a brake, the
+        // slewing bearing's friction) is evaluated on every right-hand side.
+        D::from(r.signum())
     } else {
         let sign = r.signum();
         let e = (x * (-2.0 * sign)).exp();

@@ -14,7 +14,7 @@ use lagrangian::models::drives::{
 };
 use lagrangian::models::pile_press::{PilePress, PilePressParams, Scenario};
 use lagrangian::nalgebra::{vector, SVector};
-use lagrangian::num_dual::Dual64;
+use lagrangian::num_dual::{Dual64, DualNum};
 use lagrangian::{Error, Lagrangian};
 #[path = "support/eq23.rs"]
 mod eq23;
@@ -178,6 +178,22 @@ fn brake_torque_matches_the_law() {
         for w in [-100.0, -1.0, -1e-3, 0.0, 1e-3, 0.3, 7.0] {
             assert!(b.torque(t, w) * w <= 0.0);
         }
+    }
+    // Before engagement the brake skips its law: the value and the derivatives it returns are
+    // those of the law written out (a zero switch with zero derivatives), for a dual time and
+    // speed as the Jacobian passes them.
+    let law = |t: Dual64, w: Dual64| -smooth_switch(t, 20.0, 0.25) * 300.0 * (w / 0.5).tanh();
+    for (t, w) in [(19.99, 50.0), (0.0, -3.0), (19.999_999, 1e-3), (-5.0, 0.0)] {
+        let (t, w) = (Dual64::new(t, 1.0), Dual64::new(w, 1.0));
+        let (got, want) = (b.torque(t, w), law(t, w));
+        assert_eq!((got.re, got.eps), (want.re, want.eps), "t = {t}, ω = {w}");
+    }
+    // At the engagement instant and after it the law is evaluated.
+    for (t, w) in [(20.0, 1.0), (20.1, -0.2), (25.0, 0.3)] {
+        let (t, w) = (Dual64::new(t, 1.0), Dual64::new(w, 1.0));
+        let (got, want) = (b.torque(t, w), law(t, w));
+        close(got.re, want.re, 1e-15);
+        close(got.eps, want.eps, 1e-13);
     }
     refused(Brake::new(-1.0, 0.5, 0.0, 0.1), "sliding_torque");
     refused(Brake::new(1.0, 0.0, 0.0, 0.1), "slip_speed");

@@ -193,6 +193,22 @@ fn tanh_value_is_f64_tanh() {
         }
         x += 0.37;
     }
+    // The plain-float shortcut beyond |x| = 20 (the sign) at the ends of the range.
+    for v in [
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::MAX,
+        -f64::MAX,
+        19.1,
+        710.0,
+    ] {
+        assert_eq!(
+            lagrangian::functions::tanh(v).to_bits(),
+            v.tanh().to_bits(),
+            "x = {v}"
+        );
+    }
+    assert!(lagrangian::functions::tanh(f64::NAN).is_nan());
 }
 
 /// First and second derivatives against the closed forms `1 − t²` and `−2t(1 − t²)`, finite

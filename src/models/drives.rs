@@ -112,6 +112,7 @@ impl Profile {
 
     /// [`value`](Self::value) for any scalar: with a dual `t` the derivative part carries the
     /// slope, so a rheonomic model commanded by a profile stays exact.
+    #[inline]
     pub fn value_dual<D: DualScalar>(&self, t: D) -> D {
         match self.segment(t.re()) {
             Segment::Nan => t,
@@ -166,6 +167,7 @@ impl Profile {
         }
     }
 
+    #[inline]
     fn segment(&self, t: f64) -> Segment {
         let p = &self.points;
         if t.is_nan() {
@@ -239,6 +241,7 @@ enum Segment {
 /// assert!((regularized_sign(-0.01_f64, 1e-5) + 1.0).abs() < 1e-12);
 /// assert_eq!(regularized_sign(0.0, 1e-3), 0.0);
 /// ```
+#[inline]
 pub fn regularized_sign<D: DualScalar>(x: D, eps: f64) -> D {
     if eps > 0.0 {
         functions::tanh(x / eps)
@@ -262,6 +265,7 @@ pub fn regularized_sign<D: DualScalar>(x: D, eps: f64) -> D {
 /// assert_eq!(smooth_switch(1.25, 1.0, 0.5), 0.5);
 /// assert_eq!(smooth_switch(2.0, 1.0, 0.5), 1.0);
 /// ```
+#[inline]
 pub fn smooth_switch<D: DualScalar>(t: D, t_on: f64, ramp: f64) -> D {
     let tr = t.re();
     if tr <= t_on {
@@ -332,6 +336,7 @@ impl HydraulicMotor {
 
     /// The torque `M(t, ω)` \[N·m\] on the motor shaft, for any scalar (its derivatives are
     /// `∂M/∂ω = −c·sech²(…)`, the droop that damps the drive, and `∂M/∂t` through `ω_ref`).
+    #[inline]
     pub fn torque<D: DualScalar>(&self, t: D, omega: D) -> D {
         let m_r = self.relief_torque;
         functions::tanh((self.speed_ref.value_dual(t) - omega) * self.droop / m_r) * m_r
@@ -449,7 +454,12 @@ impl Brake {
     }
 
     /// The brake torque \[N·m\] at time `t` and shaft speed `omega`, for any scalar.
+    #[inline]
     pub fn torque<D: DualScalar>(&self, t: D, omega: D) -> D {
+        // Before engagement the switch and its derivatives are zero: skip the sign's `tanh`.
+        if t.re() < self.engage_time {
+            return D::zero();
+        }
         -smooth_switch(t, self.engage_time, self.engage_ramp)
             * self.sliding_torque
             * regularized_sign(omega, self.slip_speed)

@@ -168,3 +168,27 @@ pub fn accelerations(
     let rhs = generalized_forces - t.velocity_terms - t.dissipation_forces - t.potential_gradient;
     Cholesky::new(t.mass_matrix).map(|c| c.solve(&rhs))
 }
+
+/// The same hand-derived terms through the crate's own solve
+/// ([`lagrangian::EquationsOfMotion::accelerations`]: finite checks and `LDLᵀ`), so that a
+/// ratio against it measures the derivation alone. The closed form does not evaluate the
+/// energies; their finiteness test is still part of the solve.
+#[inline]
+pub fn accelerations_crate_solve(
+    p: &Params,
+    q: &SVector<f64, 6>,
+    qd: &SVector<f64, 6>,
+) -> Result<SVector<f64, 6>, lagrangian::Error> {
+    let t = terms(p, q, qd);
+    lagrangian::EquationsOfMotion {
+        mass_matrix: t.mass_matrix,
+        velocity_terms: t.velocity_terms,
+        dissipation_forces: t.dissipation_forces,
+        potential_gradient: t.potential_gradient,
+        generalized_forces: SVector::zeros(),
+        kinetic_energy: 0.0,
+        potential_energy: 0.0,
+        dissipation: 0.0,
+    }
+    .accelerations(0.0)
+}
