@@ -108,30 +108,68 @@ fn run(name: &str, count: u64) -> Result<(), Error> {
             ));
         }
     }
-    let mut sink = 0.0;
-    for _ in 0..count {
-        let (q, qd) = (black_box(&q), black_box(&qd));
-        sink += match name {
-            "accelerations_shipped" => shipped.accelerations(1.0, q, qd)?[0],
-            "accelerations_shipped_t25" => shipped.accelerations(25.0, q, qd)?[0],
-            "accelerations_shipped_t35" => shipped.accelerations(35.0, q, qd)?[0],
-            "generalized_forces_t1" => shipped.generalized_forces(black_box(1.0), q, qd)[0],
-            "generalized_forces_t25" => shipped.generalized_forces(black_box(25.0), q, qd)[4],
-            "generalized_forces_t35" => shipped.generalized_forces(black_box(35.0), q, qd)[4],
-            "closed_form_nalgebra_cholesky" => {
-                closed_form::accelerations(&p, q, qd, &SVector::zeros()).map_or(f64::NAN, |a| a[0])
-            }
-            "closed_form_crate_solve" => closed_form::accelerations_crate_solve(&p, q, qd)?[0],
-            "accelerations_kinematics_energies" => structured.accelerations(0.0, q, qd)?[0],
-            "accelerations_generic_energies" => generic.accelerations(0.0, q, qd)?[0],
-            "linearize_shipped" => linear::linearize(&shipped, 1.0, q, qd)?.stiffness[(0, 0)],
-            "state_jacobian_shipped" => linear::state_jacobian(&shipped, 1.0, q, qd)?.wrt_q[(0, 0)],
-            "state_jacobian_kinematics_energies" => {
-                linear::state_jacobian(&structured, 0.0, q, qd)?.wrt_q[(0, 0)]
-            }
-            _ => linear::state_jacobian(&generic, 0.0, q, qd)?.wrt_q[(0, 0)],
-        };
-    }
+    // The function is chosen once, outside the loop: each arm is its own monomorphised loop,
+    // so that no string comparison or dynamic call is counted with the calls.
+    let (q, qd) = (&q, &qd);
+    let sink = match name {
+        "accelerations_shipped" => repeat(count, q, qd, |q, qd| {
+            Ok(shipped.accelerations(1.0, q, qd)?[0])
+        }),
+        "accelerations_shipped_t25" => repeat(count, q, qd, |q, qd| {
+            Ok(shipped.accelerations(25.0, q, qd)?[0])
+        }),
+        "accelerations_shipped_t35" => repeat(count, q, qd, |q, qd| {
+            Ok(shipped.accelerations(35.0, q, qd)?[0])
+        }),
+        "generalized_forces_t1" => repeat(count, q, qd, |q, qd| {
+            Ok(shipped.generalized_forces(black_box(1.0), q, qd)[0])
+        }),
+        "generalized_forces_t25" => repeat(count, q, qd, |q, qd| {
+            Ok(shipped.generalized_forces(black_box(25.0), q, qd)[4])
+        }),
+        "generalized_forces_t35" => repeat(count, q, qd, |q, qd| {
+            Ok(shipped.generalized_forces(black_box(35.0), q, qd)[4])
+        }),
+        "closed_form_nalgebra_cholesky" => repeat(count, q, qd, |q, qd| {
+            Ok(closed_form::accelerations(&p, q, qd, &SVector::zeros()).map_or(f64::NAN, |a| a[0]))
+        }),
+        "closed_form_crate_solve" => repeat(count, q, qd, |q, qd| {
+            Ok(closed_form::accelerations_crate_solve(&p, q, qd)?[0])
+        }),
+        "accelerations_kinematics_energies" => repeat(count, q, qd, |q, qd| {
+            Ok(structured.accelerations(0.0, q, qd)?[0])
+        }),
+        "accelerations_generic_energies" => repeat(count, q, qd, |q, qd| {
+            Ok(generic.accelerations(0.0, q, qd)?[0])
+        }),
+        "linearize_shipped" => repeat(count, q, qd, |q, qd| {
+            Ok(linear::linearize(&shipped, 1.0, q, qd)?.stiffness[(0, 0)])
+        }),
+        "state_jacobian_shipped" => repeat(count, q, qd, |q, qd| {
+            Ok(linear::state_jacobian(&shipped, 1.0, q, qd)?.wrt_q[(0, 0)])
+        }),
+        "state_jacobian_kinematics_energies" => repeat(count, q, qd, |q, qd| {
+            Ok(linear::state_jacobian(&structured, 0.0, q, qd)?.wrt_q[(0, 0)])
+        }),
+        _ => repeat(count, q, qd, |q, qd| {
+            Ok(linear::state_jacobian(&generic, 0.0, q, qd)?.wrt_q[(0, 0)])
+        }),
+    }?;
     black_box(sink);
     Ok(())
+}
+
+/// Calls `f` `count` times at the state, its arguments hidden from the optimiser, and sums a
+/// component of its results so that no call can be dropped.
+fn repeat(
+    count: u64,
+    q: &SVector<f64, 6>,
+    qd: &SVector<f64, 6>,
+    f: impl Fn(&SVector<f64, 6>, &SVector<f64, 6>) -> Result<f64, Error>,
+) -> Result<f64, Error> {
+    let mut sink = 0.0;
+    for _ in 0..count {
+        sink += f(black_box(q), black_box(qd))?;
+    }
+    Ok(sink)
 }

@@ -1,0 +1,121 @@
+#!/usr/bin/env python3
+"""CPU time per call of the pile-press functions, and their ratios to the hand-derived closed
+form, over interleaved rounds: the figures of README.md and docs/performance.md, as ranges.
+
+Each function is called `n` times in a process of its own (`examples/jacobian_cost.rs`, the
+bench's state and check) and its CPU time (user + system, from `getrusage` of the child) is
+taken; the same process with `n = 0` (start-up, construction, the check against the closed
+form) is subtracted. The rounds are interleaved — round 1 runs every function once, then
+round 2, … — so that a change of the machine's load falls on every function alike, and each
+ratio is formed within a round, then reported as the range over the rounds.
+
+    cargo build --release --example jacobian_cost
+    python3 benches/ratios.py                  # 5 rounds, ~0.4 s of calls per function
+    python3 benches/ratios.py --rounds 3 --seconds 1
+    python3 benches/ratios.py --callgrind      # also instructions per call (valgrind)
+
+Instructions (`--callgrind`) do not depend on the load: `(total(n=1000) − total(n=0))/1000`
+from callgrind's "Collected" line, the same for every run of the same build.
+"""
+
+import argparse
+import os
+import re
+import resource
+import statistics
+import subprocess
+import sys
+
+BIN = os.path.join(os.path.dirname(__file__), "..", "target", "release", "examples", "jacobian_cost")
+
+# (function of jacobian_cost, what it is). The first is the reference of the first ratio column,
+# the second that of the second.
+FUNCTIONS = [
+    ("closed_form_nalgebra_cholesky", "hand closed form, nalgebra's Cholesky"),
+    ("closed_form_crate_solve", "hand closed form, the crate's solve"),
+    ("accelerations_shipped", "PilePress::accelerations as shipped, t = 1 s (drives running)"),
+    ("accelerations_shipped_t25", "PilePress::accelerations as shipped, t = 25 s (hoist braked)"),
+    ("accelerations_shipped_t35", "PilePress::accelerations as shipped, t = 35 s (both braked)"),
+    ("generalized_forces_t1", "PilePress::generalized_forces alone, t = 1 s"),
+    ("generalized_forces_t25", "PilePress::generalized_forces alone, t = 25 s"),
+    ("generalized_forces_t35", "PilePress::generalized_forces alone, t = 35 s"),
+    ("accelerations_kinematics_energies", "paper's energies, kinematics path"),
+    ("accelerations_generic_energies", "paper's energies, generic path (T differentiates the positions)"),
+]
+
+
+def cpu_of(function, n):
+    """CPU seconds (user + system) of one `jacobian_cost function n` process."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    subprocess.run([BIN, function, str(n)], check=True)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def per_call(function, n):
+    """CPU seconds per call: the run with n calls minus the run with none."""
+    return (cpu_of(function, n) - cpu_of(function, 0)) / n
+
+
+def instructions(function):
+    def collected(n):
+        out = subprocess.run(
+            ["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", BIN, function, str(n)],
+            check=True, capture_output=True, text=True,
+        ).stderr
+        return int(re.search(r"Collected : (\d+)", out).group(1))
+    return (collected(1000) - collected(0)) / 1000
+
+
+def span(values, fmt):
+    lo, hi = min(values), max(values)
+    return fmt.format(lo) if fmt.format(lo) == fmt.format(hi) else (fmt.format(lo) + "–" + fmt.format(hi))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--seconds", type=float, default=0.4, help="CPU time of calls per function and round")
+    ap.add_argument("--callgrind", action="store_true", help="also count instructions per call")
+    ap.add_argument("--only", nargs="*", help="a subset of the functions (the two references are always run)")
+    args = ap.parse_args()
+    if not os.path.exists(BIN):
+        sys.exit("build it first: cargo build --release --example jacobian_cost")
+    functions = [f for f in FUNCTIONS if not args.only or f[0] in args.only or f is FUNCTIONS[0] or f is FUNCTIONS[1]]
+
+    # Calls per run: about `seconds` of CPU each, from a short calibration run.
+    counts = {}
+    for name, _ in functions:
+        estimate = max(per_call(name, 20_000), 1e-9)
+        counts[name] = max(10_000, int(args.seconds / estimate))
+
+    times = {name: [] for name, _ in functions}
+    for r in range(args.rounds):
+        for name, _ in functions:
+            times[name].append(per_call(name, counts[name]))
+        print(f"round {r + 1}/{args.rounds} done", file=sys.stderr)
+
+    ref1, ref2 = functions[0][0], functions[1][0]
+    load = os.getloadavg()
+    print(f"CPU time per call, {args.rounds} interleaved rounds (load average at the end "
+          f"{load[0]:.2f}, {load[1]:.2f}, {load[2]:.2f}; {os.cpu_count()} CPUs)")
+    print()
+    head = "| function | what | CPU time per call [ns] (median; range) | / hand closed form, nalgebra Cholesky | / hand closed form, crate solve |"
+    if args.callgrind:
+        head += " instructions per call | / closed form (nalgebra), instructions |"
+    print(head)
+    print("|" + "---|" * (head.count("|") - 1))
+    instr = {name: instructions(name) for name, _ in functions} if args.callgrind else {}
+    for name, what in functions:
+        ns = [x * 1e9 for x in times[name]]
+        r1 = [a / b for a, b in zip(times[name], times[ref1])]
+        r2 = [a / b for a, b in zip(times[name], times[ref2])]
+        row = (f"| `{name}` | {what} | {statistics.median(ns):.0f} ({span(ns, '{:.0f}')}) "
+               f"| {span(r1, '{:.2f}')}× | {span(r2, '{:.2f}')}× |")
+        if args.callgrind:
+            row += f" {instr[name]:.0f} | {instr[name] / instr[ref1]:.2f}× |"
+        print(row)
+
+
+if __name__ == "__main__":
+    main()
