@@ -11,6 +11,20 @@ pub(crate) enum Tolerance {
     PerComponent(Vec<f64>),
 }
 
+/// `(e/sk)²`, with a zero scale (`atol = 0` at a zero state) giving 0 for a zero error and ∞
+/// for any other.
+#[inline]
+fn scaled_square(e: f64, sk: f64) -> f64 {
+    let r = if sk > 0.0 {
+        e / sk
+    } else if e == 0.0 {
+        0.0
+    } else {
+        f64::INFINITY
+    };
+    r * r
+}
+
 impl Tolerance {
     /// The tolerance of component `i` (in nalgebra's column-major order). The length was
     /// checked against the state size before the run, so the fallback is never taken.
@@ -193,18 +207,22 @@ impl Options {
         x: &SMatrix<f64, R, C>,
         y: &SMatrix<f64, R, C>,
     ) -> f64 {
-        let mut sum = 0.0;
-        for (i, ((ei, xi), yi)) in e.iter().zip(x.iter()).zip(y.iter()).enumerate() {
-            let sk = self.atol.get(i) + self.rtol.get(i) * xi.abs().max(yi.abs());
-            let r = if sk > 0.0 {
-                ei / sk
-            } else if *ei == 0.0 {
-                0.0
-            } else {
-                f64::INFINITY
-            };
-            sum += r * r;
-        }
+        // Over plain slices (nalgebra's matrix iterators handle strides element by element),
+        // with the tolerances' kind matched once, not per component: this norm runs at every
+        // trial step. The sum is taken in the same order either way, so the result is the same
+        // to the last bit.
+        let (e, x, y) = (e.as_slice(), x.as_slice(), y.as_slice());
+        let sum = match (&self.atol, &self.rtol) {
+            (Tolerance::Scalar(a), Tolerance::Scalar(r)) => {
+                let (a, r) = (*a, *r);
+                (0..e.len()).fold(0.0, |sum, i| {
+                    sum + scaled_square(e[i], a + r * x[i].abs().max(y[i].abs()))
+                })
+            }
+            (atol, rtol) => (0..e.len()).fold(0.0, |sum, i| {
+                sum + scaled_square(e[i], atol.get(i) + rtol.get(i) * x[i].abs().max(y[i].abs()))
+            }),
+        };
         let err = (sum / (R * C).max(1) as f64).sqrt();
         if err.is_nan() {
             f64::INFINITY
