@@ -79,12 +79,16 @@ mod mutants;
 mod pile_press;
 #[path = "pile_press_closed_form.rs"]
 mod pile_press_closed_form;
+// The SciPy comparison's case file is JSON (serde_json comes with `io`).
 #[cfg(feature = "models")]
 #[path = "pile_press_docs.rs"]
 mod pile_press_docs;
 #[cfg(feature = "models")]
 #[path = "pile_press_rigid.rs"]
 mod pile_press_rigid;
+#[cfg(feature = "io")]
+#[path = "pile_press_scipy_case.rs"]
+mod pile_press_scipy_case;
 #[path = "properties.rs"]
 mod properties;
 #[cfg(feature = "models")]

@@ -1,0 +1,245 @@
+#!/usr/bin/env python3
+"""The 45 s pile-press run of benches/scipy/pile_press_case.json as a SymPy + SciPy user writes it.
+
+The equations of motion are derived with SymPy from the paper's energies (T eq. (15) with the
+positions eqs. (2)-(10), U eq. (19), Rayleigh's Phi eq. (17)) by plain differentiation,
+turned into one numeric function by ``lambdify(..., cse=True)``, and integrated with
+``scipy.integrate.solve_ivp(method="RK45")`` at the case's tolerances, one ``solve_ivp`` call per
+segment between the breakpoints of the torque profiles (the Rust side makes the same
+breakpoints stop times). Only the solve is timed (``time.process_time``, several rounds, the
+median); the derivation is timed and printed separately.
+
+If the Rust side's figures exist (``target/scipy-compare/rust.json``, written by
+``cargo run --release -p lagrangian-benches --example scipy_rust_time``), the script compares the
+two: the errors of both runs against the Rust reference run (Dopri5 at rtol = atol = 1e-12) at
+the segment ends, and the ratio of the CPU times. ``bash benches/scipy/run.sh`` runs both.
+
+Dependencies: when sympy, scipy or numpy cannot be imported, the script creates a venv under
+target/scipy-venv, installs the pinned versions below into it and runs itself again there; when
+that fails (no network, no venv module), it prints why and exits 0, skipped.
+"""
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+VENV = os.path.join(ROOT, "target", "scipy-venv")
+PINNED = ["numpy==2.4.6", "scipy==1.17.1", "sympy==1.14.0", "mpmath==1.3.0"]
+
+
+def skip(why):
+    print(f"pile_press.py: skipped: {why}")
+    sys.exit(0)
+
+
+def ensure_dependencies():
+    """Imports numpy, scipy and sympy, or re-runs this script in a venv that has them."""
+    try:
+        import numpy  # noqa: F401
+        import scipy  # noqa: F401
+        import sympy  # noqa: F401
+        return
+    except ImportError as e:
+        missing = e.name
+    if os.environ.get("LAGRANGIAN_SCIPY_VENV") == "1":
+        skip(f"{missing} is still missing inside {VENV}")
+    python = os.path.join(VENV, "bin", "python")
+    try:
+        if not os.path.exists(python):
+            print(f"pile_press.py: {missing} is missing; creating {VENV}", flush=True)
+            subprocess.run([sys.executable, "-m", "venv", VENV], check=True)
+        subprocess.run(
+            [python, "-m", "pip", "install", "--quiet", "--disable-pip-version-check", *PINNED],
+            check=True,
+        )
+    except (OSError, subprocess.CalledProcessError) as e:
+        skip(f"could not install {' '.join(PINNED)} into {VENV} ({e})")
+    env = dict(os.environ, LAGRANGIAN_SCIPY_VENV="1")
+    sys.exit(subprocess.run([python, *sys.argv], env=env).returncode)
+
+
+def derive(p):
+    """M(q) and F(q, q') = -(h + dPhi/dq' + dU/dq) of M q'' + h + dPhi/dq' + dU/dq = Q, by SymPy."""
+    import sympy as sp
+
+    q = sp.symbols("q1:7")
+    qd = sp.symbols("qd1:7")
+    P = {name: sp.Float(value) for name, value in p.items()}
+    # The paper's positions, eqs. (2)-(10), with X0 = 0, alpha = 0, H = 0 (constants that do not
+    # enter the equations): boom (2), counterweight (3), pile (4).
+    psi = q[5]
+    f = P["f_q"] - q[1]
+    radial = sp.sin(q[2]) * sp.cos(q[3]) * f + P["l"]
+    r2 = sp.Matrix([sp.cos(psi) * P["l2"], sp.sin(psi) * P["l2"]])
+    r3 = sp.Matrix([-sp.cos(psi) * P["l3"], -sp.sin(psi) * P["l3"]])
+    r4 = sp.Matrix(
+        [
+            radial * sp.cos(psi) - f * sp.sin(q[3]) * sp.sin(psi),
+            radial * sp.sin(psi) + f * sp.sin(q[3]) * sp.cos(psi),
+            -f * sp.cos(q[2]) * sp.cos(q[3]),
+        ]
+    )
+    qv, qdv = sp.Matrix(q), sp.Matrix(qd)
+
+    def speed2(r):
+        v = r.jacobian(qv) * qdv
+        return (v.T * v)[0]
+
+    # T eq. (15).
+    T = (
+        P["theta1"] * qd[0] ** 2
+        + P["m2"] * speed2(r2)
+        + P["m3"] * speed2(r3)
+        + P["m4"] * speed2(r4)
+        + P["theta5"] * qd[4] ** 2
+        + P["theta21"] * qd[5] ** 2
+    ) / 2
+    # U eq. (19): the rope falls (with the static stretch), the slewing drive's twist, gravity.
+    dl = (q[0] * P["r"] - q[1]) * P["a"] + P["m4"] * P["g"] / (P["a"] * P["s1"])
+    dphi = q[4] - q[5] * P["i2"]
+    U = P["s1"] * dl**2 / 2 + P["s2"] * dphi**2 / 2 - f * sp.cos(q[2]) * sp.cos(q[3]) * P["m4"] * P["g"]
+    # Phi eq. (17): the rope damping.
+    Phi = P["a"] ** 2 * P["k"] * (qd[0] * P["r"] - qd[1]) ** 2 / 2
+
+    # Lagrange's equations: d/dt dT/dq' - dT/dq + dPhi/dq' + dU/dq = Q, with
+    # d/dt dT/dq' = (d2T/dq'dq) q' + (d2T/dq'dq') q''.
+    dT_dqd = sp.Matrix([sp.diff(T, v) for v in qd])
+    M = dT_dqd.jacobian(qdv)
+    F = -(
+        dT_dqd.jacobian(qv) * qdv
+        - sp.Matrix([sp.diff(T, v) for v in q])
+        + sp.Matrix([sp.diff(Phi, v) for v in qd])
+        + sp.Matrix([sp.diff(U, v) for v in q])
+    )
+    return sp.lambdify([q, qd], [M, F], modules="numpy", cse=True)
+
+
+def make_rhs(case, terms):
+    import numpy as np
+
+    p = case["params"]
+    holding = p["m4"] * p["g"] * p["r"]
+    ht, hv = (np.array(c) for c in zip(*case["hoist_torque_over_holding"]))
+    st, sv = (np.array(c) for c in zip(*case["slew_torque"]))
+
+    def rhs(t, x):
+        # tolist(): plain floats, several times faster than numpy scalars in the lambdified code.
+        xs = x.tolist()
+        m, f = terms(xs[:6], xs[6:])
+        f = f.ravel()
+        f[0] += holding + np.interp(t, ht, hv)
+        f[4] += np.interp(t, st, sv)
+        return np.concatenate((x[6:], np.linalg.solve(m, f)))
+
+    return rhs
+
+
+def segment_ends(case):
+    times = {t for c in ("hoist_torque_over_holding", "slew_torque") for t, _ in case[c]}
+    return sorted(t for t in times if 0.0 < t < case["t_end"]) + [case["t_end"]]
+
+
+def solve(case, rhs):
+    """One run: solve_ivp per segment; the states at the segment ends, steps and evaluations."""
+    import numpy as np
+    from scipy.integrate import solve_ivp
+
+    x = np.array(case["q0"] + case["qd0"], dtype=float)
+    t0, states, steps, nfev = 0.0, [], 0, 0
+    for t1 in segment_ends(case):
+        sol = solve_ivp(rhs, (t0, t1), x, method="RK45", rtol=case["rtol"], atol=case["atol"])
+        if not sol.success:
+            raise RuntimeError(f"solve_ivp failed on [{t0}, {t1}]: {sol.message}")
+        x = sol.y[:, -1]
+        states.append(x.copy())
+        steps += len(sol.t) - 1
+        nfev += sol.nfev
+        t0 = t1
+    return states, steps, nfev
+
+
+def position_error(params, a, b):
+    """The metric of benches/scenarios.rs: pile lift, sways times the rope length, slew times L (m)."""
+    f = params["f_q"] - b[1]
+    return max(
+        abs(a[1] - b[1]),
+        f * abs(a[2] - b[2]),
+        f * abs(a[3] - b[3]),
+        params["l"] * abs(a[5] - b[5]),
+    )
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--case", default=os.path.join(ROOT, "benches", "scipy", "pile_press_case.json"))
+    ap.add_argument("--rust", default=os.path.join(ROOT, "target", "scipy-compare", "rust.json"))
+    ap.add_argument("--rounds", type=int, default=5)
+    args = ap.parse_args()
+    ensure_dependencies()
+    import numpy as np
+    import scipy
+    import sympy
+
+    with open(args.case) as fh:
+        case = json.load(fh)
+    print(f"python {sys.version.split()[0]}, numpy {np.__version__}, scipy {scipy.__version__}, sympy {sympy.__version__}")
+
+    c0 = time.process_time()
+    terms = derive(case["params"])
+    derivation = time.process_time() - c0
+    print(f"derivation (SymPy differentiation + lambdify with cse): {derivation:.2f} s CPU")
+    rhs = make_rhs(case, terms)
+
+    times = []
+    for _ in range(args.rounds):
+        c0 = time.process_time()
+        states, steps, nfev = solve(case, rhs)
+        times.append(time.process_time() - c0)
+    med = statistics.median(times)
+    print(
+        f"solve_ivp RK45 rtol={case['rtol']:g} atol={case['atol']:g}, {len(segment_ends(case))} segments: "
+        f"{steps} steps, {nfev} evaluations; CPU per run over {args.rounds} rounds: "
+        f"median {med:.3f} s (min {min(times):.3f}, max {max(times):.3f}); "
+        f"{1e6 * med / nfev:.1f} us per evaluation, integrator included"
+    )
+    names = ["q1", "q2", "q3", "q4", "q5", "q6", "q1'", "q2'", "q3'", "q4'", "q5'", "q6'"]
+    print("end state: " + ", ".join(f"{n} = {v:.9g}" for n, v in zip(names, states[-1])))
+
+    if not os.path.exists(args.rust):
+        print(f"no Rust figures at {args.rust}: run `cargo run --release -p lagrangian-benches --example scipy_rust_time` first for the errors and the ratio")
+        return
+    with open(args.rust) as fh:
+        rust = json.load(fh)
+    ends = segment_ends(case)
+    if [s["t"] for s in rust["reference"]] != ends:
+        raise SystemExit(f"{args.rust} is for other segment ends than {args.case}: rerun the Rust side")
+    print("position errors (m) against the Rust reference (Dopri5 rtol = atol = 1e-12) at the segment ends:")
+    print("   t (s) |  SciPy RK45 |  Rust Dopri5 | |SciPy - Rust|")
+    worst_py = worst_rs = 0.0
+    for x, ref, ours in zip(states, rust["reference"], rust["run"]):
+        e_py = position_error(case["params"], x, ref["x"])
+        e_rs = position_error(case["params"], ours["x"], ref["x"])
+        e_both = position_error(case["params"], x, ours["x"])
+        worst_py, worst_rs = max(worst_py, e_py), max(worst_rs, e_rs)
+        print(f"{ref['t']:8.2f} | {e_py:11.2e} | {e_rs:12.2e} | {e_both:11.2e}")
+    rt = rust["cpu_seconds"]
+    ratios = sorted(t / r for t in times for r in rt)
+    print(
+        f"Rust ({rust['model']}): {rust['steps']} steps, {rust['evaluations']} evaluations, CPU per run "
+        f"median {1e3 * statistics.median(rt):.2f} ms (min {1e3 * min(rt):.2f}, max {1e3 * max(rt):.2f}) over {len(rt)} rounds"
+    )
+    print(
+        f"ratio SciPy / Rust CPU time: median {med / statistics.median(rt):.0f}x "
+        f"(over all pairs of rounds {ratios[0]:.0f}x to {ratios[-1]:.0f}x); goal >= 400x: "
+        f"{'reached' if med / statistics.median(rt) >= 400 else 'not reached'}"
+    )
+    print(f"worst position error: SciPy {worst_py:.2e} m, Rust {worst_rs:.2e} m")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,140 @@
+//! The Rust side of the comparison with SymPy + SciPy, timed the way the script times its own:
+//! the CPU time of the process (`clock_gettime(CLOCK_PROCESS_CPUTIME_ID)`, what Python's
+//! `time.process_time` reads) for each of `ROUNDS` whole runs of the case
+//! `benches/scipy/pile_press_case.json` with Dopri5 at the case's tolerances. Writes
+//! `target/scipy-compare/rust.json` (the CPU times, the steps and evaluations, the states at the
+//! segment ends of this run and of the reference run, Dopri5 at rtol = atol = 1e-12), which
+//! `benches/scipy/pile_press.py` reads for the errors and the ratio.
+//!
+//! Run from the repository root (or all of it with `bash benches/scipy/run.sh`):
+//! `cargo run --release -p lagrangian-benches --example scipy_rust_time [ROUNDS]`.
+
+#[path = "../../tests/support/pile_press_closed_form.rs"]
+mod closed_form;
+#[path = "../../tests/support/pile_press_energies.rs"]
+mod energies;
+#[path = "../../tests/support/pile_press_scipy_case.rs"]
+mod scipy_case;
+
+use lagrangian::integrate::{Dopri5, Options};
+use nalgebra::SMatrix;
+use scipy_case::{position_error, Case};
+use serde_json::json;
+use std::hint::black_box;
+
+/// The process's CPU time in seconds, as Python's `time.process_time()`.
+fn process_time() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec; the clock id is a constant the libc defines.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_PROCESS_CPUTIME_ID) failed");
+    ts.tv_sec as f64 + 1e-9 * ts.tv_nsec as f64
+}
+
+fn dopri(rtol: f64, atol: f64) -> Dopri5 {
+    Dopri5::new(
+        Options::default()
+            .rtol(rtol)
+            .atol(atol)
+            .max_steps(10_000_000),
+    )
+    .expect("valid options")
+}
+
+fn samples(times: &[f64], xs: &[SMatrix<f64, 6, 2>]) -> serde_json::Value {
+    // [q, q̇] column-major: the order of the script's state vector.
+    times
+        .iter()
+        .zip(xs)
+        .map(|(t, x)| json!({ "t": t, "x": x.iter().collect::<Vec<_>>() }))
+        .collect()
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    if n % 2 == 1 {
+        s[n / 2]
+    } else {
+        0.5 * (s[n / 2 - 1] + s[n / 2])
+    }
+}
+
+fn main() {
+    let rounds: usize = match std::env::args().nth(1).map(|a| a.parse()) {
+        None => 50,
+        Some(Ok(n)) if n > 0 => n,
+        Some(_) => {
+            eprintln!("usage: scipy_rust_time [ROUNDS > 0]");
+            std::process::exit(2);
+        }
+    };
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let case = Case::load(root);
+    let model = case.model();
+    let times = case.sample_times();
+    let (reference, ref_stats) = case.run(&model, &dopri(1e-12, 1e-12));
+    let solver = dopri(case.rtol, case.atol);
+    let (run, stats) = case.run(&model, &solver);
+    let mut cpu = Vec::with_capacity(rounds);
+    for _ in 0..rounds {
+        let c0 = process_time();
+        black_box(case.run(&model, black_box(&solver)));
+        cpu.push(process_time() - c0);
+    }
+    let worst = run
+        .iter()
+        .zip(&reference)
+        .map(|(a, b)| position_error(&case.params, a, b))
+        .fold(0.0, f64::max);
+    println!(
+        "reference Dopri5 rtol = atol = 1e-12: {} steps, {} evaluations",
+        ref_stats.accepted, ref_stats.rhs_evals
+    );
+    println!(
+        "Dopri5 rtol = {} atol = {}: {} steps ({} rejected), {} evaluations; worst position error \
+         at the {} segment ends {worst:.2e} m",
+        case.rtol,
+        case.atol,
+        stats.accepted,
+        stats.rejected,
+        stats.rhs_evals,
+        times.len()
+    );
+    let m = median(&cpu);
+    println!(
+        "CPU per run over {rounds} rounds: median {:.3} ms (min {:.3}, max {:.3}); {:.3} µs per \
+         evaluation, integrator included",
+        1e3 * m,
+        1e3 * cpu.iter().copied().fold(f64::INFINITY, f64::min),
+        1e3 * cpu.iter().copied().fold(0.0, f64::max),
+        1e6 * m / stats.rhs_evals as f64
+    );
+    let end = run[run.len() - 1];
+    println!("end state [q | q̇]: {:?}", end.iter().collect::<Vec<_>>());
+    let out = json!({
+        "model": "PaperKinematics (the paper's energies on the structured path) + Profile torques",
+        "rtol": case.rtol,
+        "atol": case.atol,
+        "steps": stats.accepted,
+        "rejected": stats.rejected,
+        "evaluations": stats.rhs_evals,
+        "cpu_seconds": cpu,
+        "run": samples(&times, &run),
+        "reference_steps": ref_stats.accepted,
+        "reference": samples(&times, &reference),
+    });
+    let dir = std::path::Path::new(root).join("target/scipy-compare");
+    let path = dir.join("rust.json");
+    if let Err(e) = std::fs::create_dir_all(&dir)
+        .and_then(|()| std::fs::write(&path, serde_json::to_string_pretty(&out).unwrap()))
+    {
+        eprintln!("{}: {e}", path.display());
+        std::process::exit(1);
+    }
+    println!("wrote {}", path.display());
+}

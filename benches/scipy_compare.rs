@@ -1,0 +1,64 @@
+//! The 45 s pile-press run of `benches/scipy/pile_press_case.json` (the paper's energies on the
+//! structured path, open-loop piecewise-linear torques on the hoist and the slewing motor) with
+//! Dopri5 at the case's tolerances: the Rust side of the comparison with the SymPy + SciPy script
+//! `benches/scipy/pile_press.py`, which integrates the same file's problem with `solve_ivp`.
+//! Prints the steps, the evaluations, the end state and the error against Dopri5 at 1e-12, then
+//! times the run. The ratio against the script comes from `bash benches/scipy/run.sh` (CPU
+//! times on both sides); see docs/performance.md, "Against SymPy + SciPy".
+//!
+//! Run: `cargo bench -p lagrangian-benches --bench scipy_compare`.
+
+#[path = "../tests/support/pile_press_closed_form.rs"]
+mod closed_form;
+#[path = "../tests/support/pile_press_energies.rs"]
+mod energies;
+#[path = "../tests/support/pile_press_scipy_case.rs"]
+mod scipy_case;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use lagrangian::integrate::{Dopri5, Options};
+use scipy_case::{position_error, Case};
+use std::hint::black_box;
+use std::time::Duration;
+
+fn dopri(rtol: f64, atol: f64) -> Dopri5 {
+    Dopri5::new(
+        Options::default()
+            .rtol(rtol)
+            .atol(atol)
+            .max_steps(10_000_000),
+    )
+    .expect("valid options")
+}
+
+fn scipy_compare(c: &mut Criterion) {
+    let case = Case::load(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
+    let model = case.model();
+    let (reference, _) = case.run(&model, &dopri(1e-12, 1e-12));
+    let solver = dopri(case.rtol, case.atol);
+    let (run, stats) = case.run(&model, &solver);
+    let worst = run
+        .iter()
+        .zip(&reference)
+        .map(|(a, b)| position_error(&case.params, a, b))
+        .fold(0.0, f64::max);
+    println!(
+        "scipy case, Dopri5 rtol = {} atol = {}: {} steps, {} evaluations, worst position error \
+         at the segment ends {worst:.2e} m; end state [q | q̇] {:?}",
+        case.rtol,
+        case.atol,
+        stats.accepted,
+        stats.rhs_evals,
+        run[run.len() - 1].iter().collect::<Vec<_>>()
+    );
+    let mut g = c.benchmark_group("scipy_compare");
+    g.sample_size(20);
+    g.measurement_time(Duration::from_secs(5));
+    g.bench_function("pile_press_45s_dopri5", |b| {
+        b.iter(|| case.run(&model, black_box(&solver)))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, scipy_compare);
+criterion_main!(benches);
