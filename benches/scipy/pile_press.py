@@ -7,7 +7,8 @@ turned into one numeric function by ``lambdify(..., cse=True)``, and integrated 
 ``scipy.integrate.solve_ivp(method="RK45")`` at the case's tolerances, one ``solve_ivp`` call per
 segment between the breakpoints of the torque profiles (the Rust side makes the same
 breakpoints stop times). Only the solve is timed (``time.process_time``, several rounds, the
-median); the derivation is timed and printed separately.
+median); the derivation is timed and printed separately. ``--modules`` chooses lambdify's
+modules: ``numpy`` (its default) or ``math`` (``["math", "numpy"]``, faster on scalars).
 
 If the Rust side's figures exist (``target/scipy-compare/rust.json``, written by
 ``cargo run --release -p lagrangian-benches --example scipy_rust_time``), the script compares the
@@ -63,8 +64,13 @@ def ensure_dependencies():
     sys.exit(subprocess.run([python, *sys.argv], env=env).returncode)
 
 
-def derive(p):
-    """M(q) and F(q, q') = -(h + dPhi/dq' + dU/dq) of M q'' + h + dPhi/dq' + dU/dq = Q, by SymPy."""
+def derive(p, modules):
+    """M(q) and F(q, q') = -(h + dPhi/dq' + dU/dq) of M q'' + h + dPhi/dq' + dU/dq = Q, by SymPy.
+
+    ``modules`` is lambdify's: ``"numpy"`` (its default with NumPy installed) or
+    ``["math", "numpy"]`` (the scalar functions from ``math``, the matrices from NumPy; about three
+    times faster on scalar arguments).
+    """
     import sympy as sp
 
     q = sp.symbols("q1:7")
@@ -116,7 +122,7 @@ def derive(p):
         + sp.Matrix([sp.diff(Phi, v) for v in qd])
         + sp.Matrix([sp.diff(U, v) for v in q])
     )
-    return sp.lambdify([q, qd], [M, F], modules="numpy", cse=True)
+    return sp.lambdify([q, qd], [M, F], modules=modules, cse=True)
 
 
 def make_rhs(case, terms):
@@ -128,7 +134,8 @@ def make_rhs(case, terms):
     st, sv = (np.array(c) for c in zip(*case["slew_torque"]))
 
     def rhs(t, x):
-        # tolist(): plain floats, several times faster than numpy scalars in the lambdified code.
+        # tolist(): plain floats, which math's functions need to be fast (with "numpy" it changes
+        # little).
         xs = x.tolist()
         m, f = terms(xs[:6], xs[6:])
         f = f.ravel()
@@ -179,7 +186,15 @@ def main():
     ap.add_argument("--case", default=os.path.join(ROOT, "benches", "scipy", "pile_press_case.json"))
     ap.add_argument("--rust", default=os.path.join(ROOT, "target", "scipy-compare", "rust.json"))
     ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument(
+        "--modules",
+        choices=["numpy", "math"],
+        default="numpy",
+        help='lambdify\'s modules: "numpy" (the default) or "math" (["math", "numpy"])',
+    )
     args = ap.parse_args()
+    if args.rounds < 1:
+        ap.error("--rounds must be at least 1")
     ensure_dependencies()
     import numpy as np
     import scipy
@@ -190,11 +205,19 @@ def main():
     print(f"python {sys.version.split()[0]}, numpy {np.__version__}, scipy {scipy.__version__}, sympy {sympy.__version__}")
 
     c0 = time.process_time()
-    terms = derive(case["params"])
+    terms = derive(case["params"], "numpy" if args.modules == "numpy" else ["math", "numpy"])
     derivation = time.process_time() - c0
-    print(f"derivation (SymPy differentiation + lambdify with cse): {derivation:.2f} s CPU")
+    print(f"derivation (SymPy differentiation + lambdify with cse, modules {args.modules}): {derivation:.2f} s CPU")
     rhs = make_rhs(case, terms)
 
+    x0 = np.array(case["q0"] + case["qd0"], dtype=float)
+    n = 2000
+    c0 = time.process_time()
+    for _ in range(n):
+        rhs(0.5, x0)
+    print(f"the right-hand side alone: {1e6 * (time.process_time() - c0) / n:.1f} us CPU per call")
+
+    solve(case, rhs)  # a first run, not timed: NumPy's and SciPy's first calls
     times = []
     for _ in range(args.rounds):
         c0 = time.process_time()
@@ -215,9 +238,8 @@ def main():
         return
     with open(args.rust) as fh:
         rust = json.load(fh)
-    ends = segment_ends(case)
-    if [s["t"] for s in rust["reference"]] != ends:
-        raise SystemExit(f"{args.rust} is for other segment ends than {args.case}: rerun the Rust side")
+    if rust.get("case") != case:
+        raise SystemExit(f"{args.rust} was written for another case than {args.case}: rerun the Rust side")
     print("position errors (m) against the Rust reference (Dopri5 rtol = atol = 1e-12) at the segment ends:")
     print("   t (s) |  SciPy RK45 |  Rust Dopri5 | |SciPy - Rust|")
     worst_py = worst_rs = 0.0

@@ -116,7 +116,14 @@ fn main() {
     );
     let end = run[run.len() - 1];
     println!("end state [q | q̇]: {:?}", end.iter().collect::<Vec<_>>());
+    // The case file itself, so that the script can tell that these figures are for its case.
+    let case_json: serde_json::Value =
+        std::fs::read_to_string(std::path::Path::new(root).join(scipy_case::CASE_FILE))
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .expect("the case file read above");
     let out = json!({
+        "case": case_json,
         "model": "PaperKinematics (the paper's energies on the structured path) + Profile torques",
         "rtol": case.rtol,
         "atol": case.atol,
