@@ -8,7 +8,8 @@ turned into one numeric function by ``lambdify(..., cse=True)``, and integrated 
 segment between the breakpoints of the torque profiles (the Rust side makes the same
 breakpoints stop times). Only the solve is timed (``time.process_time``, several rounds, the
 median); the derivation is timed and printed separately. ``--modules`` chooses lambdify's
-modules: ``numpy`` (its default) or ``math`` (``["math", "numpy"]``, faster on scalars).
+modules: ``numpy`` (its default) or ``math`` (``["math", "numpy"]``, faster on scalars);
+``--no-cse`` lambdifies without common-subexpression elimination.
 
 If the Rust side's figures exist (``target/scipy-compare/rust.json``, written by
 ``cargo run --release -p lagrangian-benches --example scipy_rust_time``), the script compares the
@@ -64,12 +65,13 @@ def ensure_dependencies():
     sys.exit(subprocess.run([python, *sys.argv], env=env).returncode)
 
 
-def derive(p, modules):
+def derive(p, modules, cse=True):
     """M(q) and F(q, q') = -(h + dPhi/dq' + dU/dq) of M q'' + h + dPhi/dq' + dU/dq = Q, by SymPy.
 
     ``modules`` is lambdify's: ``"numpy"`` (its default with NumPy installed) or
     ``["math", "numpy"]`` (the scalar functions from ``math``, the matrices from NumPy; about three
-    times faster on scalar arguments).
+    times faster on scalar arguments). ``cse=False`` leaves the common subexpressions in
+    (about ten times slower with ``"numpy"``): what a script that forgets ``cse=True`` pays.
     """
     import sympy as sp
 
@@ -122,7 +124,7 @@ def derive(p, modules):
         + sp.Matrix([sp.diff(Phi, v) for v in qd])
         + sp.Matrix([sp.diff(U, v) for v in q])
     )
-    return sp.lambdify([q, qd], [M, F], modules=modules, cse=True)
+    return sp.lambdify([q, qd], [M, F], modules=modules, cse=cse)
 
 
 def make_rhs(case, terms):
@@ -192,6 +194,12 @@ def main():
         default="numpy",
         help='lambdify\'s modules: "numpy" (the default) or "math" (["math", "numpy"])',
     )
+    ap.add_argument(
+        "--cse",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="lambdify with cse=True (the default) or, --no-cse, without",
+    )
     args = ap.parse_args()
     if args.rounds < 1:
         ap.error("--rounds must be at least 1")
@@ -205,9 +213,9 @@ def main():
     print(f"python {sys.version.split()[0]}, numpy {np.__version__}, scipy {scipy.__version__}, sympy {sympy.__version__}")
 
     c0 = time.process_time()
-    terms = derive(case["params"], "numpy" if args.modules == "numpy" else ["math", "numpy"])
+    terms = derive(case["params"], "numpy" if args.modules == "numpy" else ["math", "numpy"], args.cse)
     derivation = time.process_time() - c0
-    print(f"derivation (SymPy differentiation + lambdify with cse, modules {args.modules}): {derivation:.2f} s CPU")
+    print(f"derivation (SymPy differentiation + lambdify, cse={args.cse}, modules {args.modules}): {derivation:.2f} s CPU")
     rhs = make_rhs(case, terms)
 
     x0 = np.array(case["q0"] + case["qd0"], dtype=float)
