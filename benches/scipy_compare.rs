@@ -1,6 +1,6 @@
-//! The 45 s pile-press run of `benches/scipy/pile_press_case.json` (the paper's energies on the
-//! structured path, open-loop piecewise-linear torques on the hoist and the slewing motor) with
-//! Dopri5 at the case's tolerances: the Rust side of the comparison with the SymPy + SciPy script
+//! The 45 s pile-press run of `benches/scipy/pile_press_case.json` — the shipped scenario,
+//! `PilePress::new(PilePressParams::zyj860b(), Scenario::paper())` from its static equilibrium with
+//! its stop times, which the file writes out for the script — with Dopri5 at the case's tolerances: the Rust side of the comparison with the SymPy + SciPy script
 //! `benches/scipy/pile_press.py`, which integrates the same file's problem with `solve_ivp`.
 //! Prints the steps, the evaluations, the end state and the error against Dopri5 at 1e-12, then
 //! times the run. The ratio against the script comes from `bash benches/scipy/run.sh` (CPU
@@ -17,6 +17,7 @@ mod scipy_case;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use lagrangian::integrate::{Dopri5, Options};
+use lagrangian::models::pile_press::{PilePress, PilePressParams, Scenario};
 use scipy_case::{position_error, Case};
 use std::hint::black_box;
 use std::time::Duration;
@@ -33,7 +34,8 @@ fn dopri(rtol: f64, atol: f64) -> Dopri5 {
 
 fn scipy_compare(c: &mut Criterion) {
     let case = Case::load(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
-    let model = case.model();
+    let model = PilePress::new(PilePressParams::zyj860b(), Scenario::paper()).expect("defaults");
+    assert_eq!(case.stop_times(), model.stop_times(), "a stale case file");
     let (reference, _) = case.run(&model, &dopri(1e-12, 1e-12));
     let solver = dopri(case.rtol, case.atol);
     let (run, stats) = case.run(&model, &solver);
@@ -44,7 +46,7 @@ fn scipy_compare(c: &mut Criterion) {
         .fold(0.0, f64::max);
     println!(
         "scipy case, Dopri5 rtol = {} atol = {}: {} steps, {} evaluations, worst position error \
-         at the segment ends {worst:.2e} m; end state [q | q̇] {:?}",
+         at the sample times {worst:.2e} m; end state [q | q̇] {:?}",
         case.rtol,
         case.atol,
         stats.accepted,

@@ -1,20 +1,26 @@
 #!/usr/bin/env python3
 """The 45 s pile-press run of benches/scipy/pile_press_case.json as a SymPy + SciPy user writes it.
 
-The equations of motion are derived with SymPy from the paper's energies (T eq. (15) with the
-positions eqs. (2)-(10), U eq. (19), Rayleigh's Phi eq. (17)) by plain differentiation,
-turned into one numeric function by ``lambdify(..., cse=True)``, and integrated with
-``scipy.integrate.solve_ivp(method="RK45")`` at the case's tolerances, one ``solve_ivp`` call per
-segment between the breakpoints of the torque profiles (the Rust side makes the same
-breakpoints stop times). Only the solve is timed (``time.process_time``, several rounds, the
-median); the derivation is timed and printed separately. ``--modules`` chooses lambdify's
-modules: ``numpy`` (its default) or ``math`` (``["math", "numpy"]``, faster on scalars);
+The case is the shipped scenario of the crate (``PilePress::new(PilePressParams::zyj860b(),
+Scenario::paper())``) written out as numbers. The equations of motion are derived with SymPy
+from the paper's energies (T eq. (15) with the positions eqs. (2)-(10), U eq. (19), Rayleigh's
+Phi eq. (17)) by plain differentiation and turned into one numeric function by
+``lambdify(..., cse=True)``; the generalized forces, the drive laws of the case (two hydraulic
+motors ``M_r*tanh(c*(w_ref(t) - w)/M_r)`` with ``w_ref`` by ``numpy.interp``, two brakes engaged
+by a smoothstep, the slewing bearing's regularized Coulomb friction), are written in NumPy in the
+right-hand side. It is integrated with ``scipy.integrate.solve_ivp(method="RK45")`` at the case's
+tolerances, one ``solve_ivp`` call per segment between the breakpoints (every ``w_ref`` point and
+every brake's engagement start and end; the Rust side makes the same times stop times), each
+call recording its segment's midpoint (``t_eval``, the dense output) and end. Only the solve is
+timed (``time.process_time``, several rounds, the median); the derivation is timed and printed
+separately. ``--modules`` chooses lambdify's modules: ``numpy`` (its default) or ``math``
+(``["math", "numpy"]``, faster on scalars; the drive laws' tanh then comes from ``math`` too);
 ``--no-cse`` lambdifies without common-subexpression elimination.
 
 If the Rust side's figures exist (``target/scipy-compare/rust.json``, written by
 ``cargo run --release -p lagrangian-benches --example scipy_rust_time``), the script compares the
 two: the errors of both runs against the Rust reference run (Dopri5 at rtol = atol = 1e-12) at
-the segment ends, and the ratio of the CPU times. ``bash benches/scipy/run.sh`` runs both.
+the sample times, and the ratio of the CPU times. ``bash benches/scipy/run.sh`` runs both.
 
 Dependencies: when sympy, scipy or numpy cannot be imported, the script creates a venv under
 target/scipy-venv, installs the pinned versions below into it and runs itself again there; when
@@ -127,13 +133,31 @@ def derive(p, modules, cse=True):
     return sp.lambdify([q, qd], [M, F], modules=modules, cse=cse)
 
 
-def make_rhs(case, terms):
+def make_rhs(case, terms, modules):
+    """The right-hand side x' = (q', M^-1 (F + Q(t, q'))) with the case's drive laws in NumPy."""
+    import math
+
     import numpy as np
 
-    p = case["params"]
-    holding = p["m4"] * p["g"] * p["r"]
-    ht, hv = (np.array(c) for c in zip(*case["hoist_torque_over_holding"]))
-    st, sv = (np.array(c) for c in zip(*case["slew_torque"]))
+    tanh = math.tanh if modules == "math" else np.tanh
+
+    def motor_law(m):
+        t_ref, w_ref = (np.array(c) for c in zip(*m["speed_ref"]))
+        c, m_r = m["droop"], m["relief_torque"]
+        return lambda t, w: m_r * tanh(c * (np.interp(t, t_ref, w_ref) - w) / m_r)
+
+    def brake_law(b):
+        t_on, ramp, m_b, w_s = b["engage_time"], b["engage_ramp"], b["sliding_torque"], b["slip_speed"]
+
+        def torque(t, w):
+            u = min(max((t - t_on) / ramp, 0.0), 1.0)
+            return -u * u * (3.0 - 2.0 * u) * m_b * tanh(w / w_s)
+
+        return torque
+
+    hoist, slew = motor_law(case["hoist_motor"]), motor_law(case["slew_motor"])
+    hoist_brake, slew_brake = brake_law(case["hoist_brake"]), brake_law(case["slew_brake"])
+    m_f, w_f = case["friction"]["sliding_torque"], case["friction"]["slip_speed"]
 
     def rhs(t, x):
         # tolist(): plain floats, which math's functions need to be fast (with "numpy" it changes
@@ -141,32 +165,43 @@ def make_rhs(case, terms):
         xs = x.tolist()
         m, f = terms(xs[:6], xs[6:])
         f = f.ravel()
-        f[0] += holding + np.interp(t, ht, hv)
-        f[4] += np.interp(t, st, sv)
+        qd = xs[6:]
+        f[0] += hoist(t, qd[0]) + hoist_brake(t, qd[0])
+        f[4] += slew(t, qd[4]) + slew_brake(t, qd[4])
+        f[5] -= m_f * tanh(qd[5] / w_f)
         return np.concatenate((x[6:], np.linalg.solve(m, f)))
 
     return rhs
 
 
 def segment_ends(case):
-    times = {t for c in ("hoist_torque_over_holding", "slew_torque") for t, _ in case[c]}
+    """Every w_ref breakpoint and brake engagement start and end in (0, t_end), then t_end."""
+    times = {t for m in ("hoist_motor", "slew_motor") for t, _ in case[m]["speed_ref"]}
+    for b in ("hoist_brake", "slew_brake"):
+        times |= {case[b]["engage_time"], case[b]["engage_time"] + case[b]["engage_ramp"]}
     return sorted(t for t in times if 0.0 < t < case["t_end"]) + [case["t_end"]]
 
 
 def solve(case, rhs):
-    """One run: solve_ivp per segment; the states at the segment ends, steps and evaluations."""
+    """One run: solve_ivp per segment; the states at the segments' midpoints and ends (in time
+    order), steps and evaluations."""
     import numpy as np
     from scipy.integrate import solve_ivp
 
     x = np.array(case["q0"] + case["qd0"], dtype=float)
     t0, states, steps, nfev = 0.0, [], 0, 0
     for t1 in segment_ends(case):
-        sol = solve_ivp(rhs, (t0, t1), x, method="RK45", rtol=case["rtol"], atol=case["atol"])
+        sol = solve_ivp(
+            rhs, (t0, t1), x, method="RK45", rtol=case["rtol"], atol=case["atol"],
+            t_eval=[0.5 * (t0 + t1), t1],
+        )
         if not sol.success:
             raise RuntimeError(f"solve_ivp failed on [{t0}, {t1}]: {sol.message}")
         x = sol.y[:, -1]
-        states.append(x.copy())
-        steps += len(sol.t) - 1
+        states.extend((sol.y[:, 0].copy(), x.copy()))
+        # With t_eval, sol.t holds the requested times only: the steps are counted from nfev
+        # (RK45: 2 evaluations to start, then 6 per step tried, accepted or rejected).
+        steps += (sol.nfev - 2) // 6
         nfev += sol.nfev
         t0 = t1
     return states, steps, nfev
@@ -187,7 +222,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--case", default=os.path.join(ROOT, "benches", "scipy", "pile_press_case.json"))
     ap.add_argument("--rust", default=os.path.join(ROOT, "target", "scipy-compare", "rust.json"))
-    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument(
         "--modules",
         choices=["numpy", "math"],
@@ -216,7 +251,7 @@ def main():
     terms = derive(case["params"], "numpy" if args.modules == "numpy" else ["math", "numpy"], args.cse)
     derivation = time.process_time() - c0
     print(f"derivation (SymPy differentiation + lambdify, cse={args.cse}, modules {args.modules}): {derivation:.2f} s CPU")
-    rhs = make_rhs(case, terms)
+    rhs = make_rhs(case, terms, args.modules)
 
     x0 = np.array(case["q0"] + case["qd0"], dtype=float)
     n = 2000
@@ -225,7 +260,11 @@ def main():
         rhs(0.5, x0)
     print(f"the right-hand side alone: {1e6 * (time.process_time() - c0) / n:.1f} us CPU per call")
 
-    solve(case, rhs)  # a first run, not timed: NumPy's and SciPy's first calls
+    # Not timed: NumPy's and SciPy's first calls, over the first segment only (a whole run takes
+    # seconds; the first calls' cost is in the first milliseconds).
+    from scipy.integrate import solve_ivp
+
+    solve_ivp(rhs, (0.0, segment_ends(case)[0]), x0, method="RK45", rtol=case["rtol"], atol=case["atol"])
     times = []
     for _ in range(args.rounds):
         c0 = time.process_time()
@@ -234,7 +273,7 @@ def main():
     med = statistics.median(times)
     print(
         f"solve_ivp RK45 rtol={case['rtol']:g} atol={case['atol']:g}, {len(segment_ends(case))} segments: "
-        f"{steps} steps, {nfev} evaluations; CPU per run over {args.rounds} rounds: "
+        f"{steps} steps tried (accepted + rejected), {nfev} evaluations; CPU per run over {args.rounds} rounds: "
         f"median {med:.3f} s (min {min(times):.3f}, max {max(times):.3f}); "
         f"{1e6 * med / nfev:.1f} us per evaluation, integrator included"
     )
@@ -248,9 +287,11 @@ def main():
         rust = json.load(fh)
     if rust.get("case") != case:
         raise SystemExit(f"{args.rust} was written for another case than {args.case}: rerun the Rust side")
-    print("position errors (m) against the Rust reference (Dopri5 rtol = atol = 1e-12) at the segment ends:")
+    print("position errors (m) against the Rust reference (Dopri5 rtol = atol = 1e-12) at the sample times (segment midpoints and ends):")
     print("   t (s) |  SciPy RK45 |  Rust Dopri5 | |SciPy - Rust|")
     worst_py = worst_rs = 0.0
+    if len(states) != len(rust["reference"]):
+        raise SystemExit(f"{len(states)} samples here, {len(rust['reference'])} in {args.rust}")
     for x, ref, ours in zip(states, rust["reference"], rust["run"]):
         e_py = position_error(case["params"], x, ref["x"])
         e_rs = position_error(case["params"], ours["x"], ref["x"])
@@ -260,7 +301,7 @@ def main():
     rt = rust["cpu_seconds"]
     ratios = sorted(t / r for t in times for r in rt)
     print(
-        f"Rust ({rust['model']}): {rust['steps']} steps, {rust['evaluations']} evaluations, CPU per run "
+        f"Rust ({rust['model']}): {rust['steps']} steps ({rust['rejected']} rejected), {rust['evaluations']} evaluations, CPU per run "
         f"median {1e3 * statistics.median(rt):.2f} ms (min {1e3 * min(rt):.2f}, max {1e3 * max(rt):.2f}) over {len(rt)} rounds"
     )
     print(
@@ -268,7 +309,12 @@ def main():
         f"(over all pairs of rounds {ratios[0]:.0f}x to {ratios[-1]:.0f}x); goal >= 400x: "
         f"{'reached' if med / statistics.median(rt) >= 400 else 'not reached'}"
     )
-    print(f"worst position error: SciPy {worst_py:.2e} m, Rust {worst_rs:.2e} m")
+    end_py = position_error(case["params"], states[-1], rust["reference"][-1]["x"])
+    end_rs = position_error(case["params"], rust["run"][-1]["x"], rust["reference"][-1]["x"])
+    print(
+        f"worst position error over the {len(states)} samples: SciPy {worst_py:.2e} m, Rust {worst_rs:.2e} m; "
+        f"at the end (45 s): SciPy {end_py:.2e} m, Rust {end_rs:.2e} m"
+    )
 
 
 if __name__ == "__main__":

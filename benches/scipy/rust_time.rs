@@ -1,9 +1,12 @@
 //! The Rust side of the comparison with SymPy + SciPy, timed the way the script times its own:
 //! the CPU time of the process (`clock_gettime(CLOCK_PROCESS_CPUTIME_ID)`, what Python's
 //! `time.process_time` reads) for each of `ROUNDS` whole runs of the case
-//! `benches/scipy/pile_press_case.json` with Dopri5 at the case's tolerances. Writes
+//! `benches/scipy/pile_press_case.json` — the shipped model, `PilePress::new(PilePressParams::zyj860b(),
+//! Scenario::paper())`, through `SecondOrder`, from its static equilibrium with its stop times,
+//! which the case file writes out for the script (`tests/pile_press_scipy_case.rs` checks that
+//! they agree) — with Dopri5 at the case's tolerances. Writes
 //! `target/scipy-compare/rust.json` (the CPU times, the steps and evaluations, the states at the
-//! segment ends of this run and of the reference run, Dopri5 at rtol = atol = 1e-12), which
+//! sample times (segment ends and midpoints) of this run and of the reference run, Dopri5 at rtol = atol = 1e-12), which
 //! `benches/scipy/pile_press.py` reads for the errors and the ratio.
 //!
 //! Run from the repository root (or all of it with `bash benches/scipy/run.sh`):
@@ -16,7 +19,8 @@ mod energies;
 #[path = "../../tests/support/pile_press_scipy_case.rs"]
 mod scipy_case;
 
-use lagrangian::integrate::{Dopri5, Options};
+use lagrangian::integrate::{Dopri5, Options, SecondOrder};
+use lagrangian::models::pile_press::{PilePress, PilePressParams, Scenario};
 use nalgebra::SMatrix;
 use scipy_case::{position_error, Case};
 use serde_json::json;
@@ -75,7 +79,21 @@ fn main() {
     };
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
     let case = Case::load(root);
-    let model = case.model();
+    let model = PilePress::new(PilePressParams::zyj860b(), Scenario::paper()).expect("defaults");
+    // The file is the shipped scenario (the test checks every number); refuse a stale one here
+    // too, where it would go unnoticed.
+    let (q0, qd0) = model.static_equilibrium();
+    if case.stop_times() != model.stop_times()
+        || case.x0 != SecondOrder::<PilePress, 6>::state(&q0, &qd0)
+        || case.t_end != model.scenario().t_end
+    {
+        eprintln!(
+            "{} is not the shipped scenario (stop times, start or end differ): regenerate it \
+             (tests/pile_press_scipy_case.rs)",
+            scipy_case::CASE_FILE
+        );
+        std::process::exit(1);
+    }
     let times = case.sample_times();
     let (reference, ref_stats) = case.run(&model, &dopri(1e-12, 1e-12));
     let solver = dopri(case.rtol, case.atol);
@@ -97,7 +115,7 @@ fn main() {
     );
     println!(
         "Dopri5 rtol = {} atol = {}: {} steps ({} rejected), {} evaluations; worst position error \
-         at the {} segment ends {worst:.2e} m",
+         at the {} sample times (segment ends and midpoints) {worst:.2e} m",
         case.rtol,
         case.atol,
         stats.accepted,
@@ -124,7 +142,7 @@ fn main() {
             .expect("the case file read above");
     let out = json!({
         "case": case_json,
-        "model": "PaperKinematics (the paper's energies on the structured path) + Profile torques",
+        "model": "PilePress::new(PilePressParams::zyj860b(), Scenario::paper()) (the shipped model)",
         "rtol": case.rtol,
         "atol": case.atol,
         "steps": stats.accepted,

@@ -459,6 +459,26 @@ impl Brake {
     pub fn breakpoints(&self) -> [f64; 2] {
         [self.engage_time, self.engage_time + self.engage_ramp]
     }
+
+    /// The sliding torque `M_b` \[N·m\].
+    pub fn sliding_torque(&self) -> f64 {
+        self.sliding_torque
+    }
+
+    /// The regularisation speed `ω_s` \[rad/s\].
+    pub fn slip_speed(&self) -> f64 {
+        self.slip_speed
+    }
+
+    /// The time the engagement starts \[s\].
+    pub fn engage_time(&self) -> f64 {
+        self.engage_time
+    }
+
+    /// The duration of the engagement ramp \[s\].
+    pub fn engage_ramp(&self) -> f64 {
+        self.engage_ramp
+    }
 }
 
 /// Regularised Coulomb friction `M = −M_f·tanh(ω/ω_s)` (the pile-press paper's
@@ -499,5 +519,10 @@ impl CoulombFriction {
     /// `M_f`.
     pub fn sliding_torque(&self) -> f64 {
         self.sliding_torque
+    }
+
+    /// The regularisation speed `ω_s` \[rad/s\].
+    pub fn slip_speed(&self) -> f64 {
+        self.slip_speed
     }
 }

@@ -1,8 +1,13 @@
 //! The case of the comparison with SymPy + SciPy (`benches/scipy/pile_press_case.json`): the
-//! paper's pile-press energies (`PaperKinematics`) driven by the open-loop, piecewise-linear
-//! torques of the file, read here for `benches/scipy_compare.rs`, `benches/scipy/rust_time.rs`
-//! and `tests/pile_press_scipy_case.rs`, and by `benches/scipy/pile_press.py` for SciPy, so
-//! that both sides run the same problem.
+//! shipped 45 s pile-press scenario (`PilePress::new(PilePressParams::zyj860b(),
+//! Scenario::paper())`) written out as data — the paper's energies' parameters, the start state
+//! and the numbers of the drive laws (the hydraulic motors' droops, relief torques and `ω_ref(t)`
+//! points, the brakes, the bearing friction) — read here for `benches/scipy_compare.rs`,
+//! `benches/scipy/rust_time.rs` and `tests/pile_press_scipy_case.rs`, and by
+//! `benches/scipy/pile_press.py` for SciPy. [`Driven`] is the Rust twin of the script's
+//! equations (the paper's energies with the drive laws typed in as the script types them); the
+//! tests check it, and the file's numbers, against the shipped model, which is what the Rust side
+//! of the comparison runs.
 #![allow(dead_code)]
 
 use super::closed_form::Params;
@@ -17,6 +22,63 @@ use serde_json::Value;
 /// The case file, relative to the repository root.
 pub const CASE_FILE: &str = "benches/scipy/pile_press_case.json";
 
+/// A hydraulic motor's law `M = M_r·tanh(c·(ω_ref(t) − ω)/M_r)`, as the script types it.
+#[derive(Debug, Clone)]
+pub struct Motor {
+    /// The droop `c`, N·m·s/rad.
+    pub droop: f64,
+    /// The relief torque `M_r`, N·m.
+    pub relief_torque: f64,
+    /// The no-load speed `ω_ref(t)`, rad/s (`numpy.interp` of the points in the script).
+    pub speed_ref: Profile,
+}
+
+impl Motor {
+    fn torque<D: DualScalar>(&self, t: D, omega: D) -> D {
+        let m_r = self.relief_torque;
+        ((self.speed_ref.value_dual(t) - omega) * (self.droop / m_r)).tanh() * m_r
+    }
+}
+
+/// A brake's law `M = −s(t)·M_b·tanh(ω/ω_s)`, `s` the smoothstep `3u² − 2u³` of
+/// `u = (t − t_on)/ramp` clamped to [0, 1].
+#[derive(Debug, Clone, Copy)]
+pub struct BrakeLaw {
+    /// `M_b`, N·m.
+    pub sliding_torque: f64,
+    /// `ω_s`, rad/s.
+    pub slip_speed: f64,
+    /// `t_on`, s.
+    pub engage_time: f64,
+    /// The ramp, s (> 0 in the case).
+    pub engage_ramp: f64,
+}
+
+impl BrakeLaw {
+    fn engagement<D: DualScalar>(&self, t: D) -> D {
+        let u = (t - self.engage_time) / self.engage_ramp;
+        if u.re() <= 0.0 {
+            D::zero()
+        } else if u.re() >= 1.0 {
+            D::one()
+        } else {
+            u * u * (-u * 2.0 + 3.0)
+        }
+    }
+    fn torque<D: DualScalar>(&self, t: D, omega: D) -> D {
+        -self.engagement(t) * self.sliding_torque * (omega / self.slip_speed).tanh()
+    }
+}
+
+/// The bearing friction `M = −M_f·tanh(ω/ω_s)`.
+#[derive(Debug, Clone, Copy)]
+pub struct FrictionLaw {
+    /// `M_f`, N·m.
+    pub sliding_torque: f64,
+    /// `ω_s`, rad/s.
+    pub slip_speed: f64,
+}
+
 /// The case file's contents.
 pub struct Case {
     pub params: Params,
@@ -24,16 +86,23 @@ pub struct Case {
     pub rtol: f64,
     pub atol: f64,
     pub x0: SMatrix<f64, 6, 2>,
-    /// The hoist torque's excess over the holding torque m₄·g·r, N·m.
-    pub hoist: Profile,
-    /// The slewing motor's torque, N·m.
-    pub slew: Profile,
+    pub hoist_motor: Motor,
+    pub slew_motor: Motor,
+    pub hoist_brake: BrakeLaw,
+    pub slew_brake: BrakeLaw,
+    pub friction: FrictionLaw,
 }
 
 fn number(v: &Value, key: &str) -> Result<f64, String> {
     v.get(key)
         .and_then(Value::as_f64)
         .ok_or_else(|| format!("{key}: a number expected"))
+}
+
+fn object<'a>(v: &'a Value, key: &str) -> Result<&'a Value, String> {
+    v.get(key)
+        .filter(|o| o.is_object())
+        .ok_or_else(|| format!("{key}: an object expected"))
 }
 
 fn vector6(v: &Value, key: &str) -> Result<SVector<f64, 6>, String> {
@@ -65,11 +134,37 @@ fn profile(v: &Value, key: &str) -> Result<Profile, String> {
     Profile::new(&points).map_err(|e| format!("{key}: {e}"))
 }
 
+fn motor(v: &Value, key: &str) -> Result<Motor, String> {
+    let m = object(v, key)?;
+    let named = |e: String| format!("{key}.{e}");
+    Ok(Motor {
+        droop: number(m, "droop").map_err(named)?,
+        relief_torque: number(m, "relief_torque").map_err(named)?,
+        speed_ref: profile(m, "speed_ref").map_err(named)?,
+    })
+}
+
+fn brake(v: &Value, key: &str) -> Result<BrakeLaw, String> {
+    let b = object(v, key)?;
+    let named = |e: String| format!("{key}.{e}");
+    let law = BrakeLaw {
+        sliding_torque: number(b, "sliding_torque").map_err(named)?,
+        slip_speed: number(b, "slip_speed").map_err(named)?,
+        engage_time: number(b, "engage_time").map_err(named)?,
+        engage_ramp: number(b, "engage_ramp").map_err(named)?,
+    };
+    // The twin divides by both (a step brake would need another law than the script's).
+    if !(law.slip_speed > 0.0 && law.engage_ramp > 0.0) {
+        return Err(format!("{key}: slip_speed and engage_ramp must be > 0"));
+    }
+    Ok(law)
+}
+
 impl Case {
     /// Parses the case from JSON text.
     pub fn parse(text: &str) -> Result<Self, String> {
         let v: Value = serde_json::from_str(text).map_err(|e| e.to_string())?;
-        let p = v.get("params").ok_or("params: missing")?;
+        let p = object(&v, "params")?;
         let params = Params {
             theta1: number(p, "theta1")?,
             theta5: number(p, "theta5")?,
@@ -92,14 +187,25 @@ impl Case {
         let mut x0 = SMatrix::<f64, 6, 2>::zeros();
         x0.set_column(0, &vector6(&v, "q0")?);
         x0.set_column(1, &vector6(&v, "qd0")?);
+        let f = object(&v, "friction")?;
+        let friction = FrictionLaw {
+            sliding_torque: number(f, "sliding_torque").map_err(|e| format!("friction.{e}"))?,
+            slip_speed: number(f, "slip_speed").map_err(|e| format!("friction.{e}"))?,
+        };
+        if !(friction.slip_speed > 0.0) {
+            return Err("friction.slip_speed must be > 0".into());
+        }
         Ok(Self {
             params,
             t_end: number(&v, "t_end")?,
             rtol: number(&v, "rtol")?,
             atol: number(&v, "atol")?,
             x0,
-            hoist: profile(&v, "hoist_torque_over_holding")?,
-            slew: profile(&v, "slew_torque")?,
+            hoist_motor: motor(&v, "hoist_motor")?,
+            slew_motor: motor(&v, "slew_motor")?,
+            hoist_brake: brake(&v, "hoist_brake")?,
+            slew_brake: brake(&v, "slew_brake")?,
+            friction,
         })
     }
 
@@ -113,28 +219,31 @@ impl Case {
         Self::parse(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
     }
 
-    /// The model with the case's forcing.
+    /// The twin of the script's equations for this case.
     pub fn model(&self) -> Driven {
         Driven {
             paper: PaperKinematics(self.params),
-            holding: self.holding_torque(),
-            hoist: self.hoist.clone(),
-            slew: self.slew.clone(),
+            hoist_motor: self.hoist_motor.clone(),
+            slew_motor: self.slew_motor.clone(),
+            hoist_brake: self.hoist_brake,
+            slew_brake: self.slew_brake,
+            friction: self.friction,
         }
     }
 
-    /// m₄·g·r, the hoist torque that holds the pile at rest (in the order the script computes it).
-    pub fn holding_torque(&self) -> f64 {
-        self.params.m4 * self.params.g * self.params.r
-    }
-
-    /// The breakpoints of both profiles inside (0, t_end), sorted: the stop times, and the ends
-    /// of the script's segments.
+    /// Every breakpoint of the two `ω_ref` profiles and every brake's engagement start and end
+    /// inside (0, t_end), sorted, without repeats: the stop times, and the ends of the script's
+    /// segments (it computes them the same way).
     pub fn stop_times(&self) -> Vec<f64> {
+        let brakes = [self.hoist_brake, self.slew_brake]
+            .into_iter()
+            .flat_map(|b| [b.engage_time, b.engage_time + b.engage_ramp]);
         let mut s: Vec<f64> = self
-            .hoist
+            .hoist_motor
+            .speed_ref
             .breakpoints()
-            .chain(self.slew.breakpoints())
+            .chain(self.slew_motor.speed_ref.breakpoints())
+            .chain(brakes)
             .filter(|&t| t > 0.0 && t < self.t_end)
             .collect();
         s.sort_by(f64::total_cmp);
@@ -142,15 +251,24 @@ impl Case {
         s
     }
 
-    /// The times at which the runs are compared: every stop time and the end.
+    /// The times at which the runs are compared: every stop time, the midpoint of every
+    /// segment and the end, sorted.
     pub fn sample_times(&self) -> Vec<f64> {
-        let mut s = self.stop_times();
-        s.push(self.t_end);
+        let mut ends = self.stop_times();
+        ends.push(self.t_end);
+        let mut s = Vec::with_capacity(2 * ends.len());
+        let mut t0 = 0.0;
+        for &t1 in &ends {
+            s.push(0.5 * (t0 + t1));
+            s.push(t1);
+            t0 = t1;
+        }
         s
     }
 
     /// The problem from t = 0 to t_end with the stop times, recording the states at
-    /// [`sample_times`](Self::sample_times) (each a stop time or the end: no interpolation).
+    /// [`sample_times`](Self::sample_times) (the mid-segment ones interpolated by the dense
+    /// output, the rest stop times or the end).
     pub fn problem(&self) -> Problem<'static, 6, 2> {
         Problem::new(0.0, self.x0, self.t_end)
             .and_then(|p| p.with_stop_times(&self.stop_times()))
@@ -158,8 +276,13 @@ impl Case {
             .expect("the case file gives a valid problem")
     }
 
-    /// One run: the states at the sample times and the statistics.
-    pub fn run<S: Solver>(&self, model: &Driven, solver: &S) -> (Vec<SMatrix<f64, 6, 2>>, Stats) {
+    /// One run of `model` (the shipped `PilePress` on the Rust side of the comparison, or the
+    /// twin): the states at the sample times and the statistics.
+    pub fn run<L: Lagrangian<6>, S: Solver>(
+        &self,
+        model: &L,
+        solver: &S,
+    ) -> (Vec<SMatrix<f64, 6, 2>>, Stats) {
         let sol = solver
             .solve(&SecondOrder::new(model), &self.problem())
             .expect("the case runs");
@@ -181,25 +304,22 @@ pub fn position_error(p: &Params, a: &SMatrix<f64, 6, 2>, b: &SMatrix<f64, 6, 2>
     .fold(0.0, f64::max)
 }
 
-/// The paper's energies on the structured path with Q = (m₄gr + hoist(t), 0, 0, 0, slew(t), 0).
+/// The script's equations in Rust: the paper's energies on the structured path with
+/// Q = (hoist motor + hoist brake, 0, 0, 0, slewing motor + slewing brake, bearing friction),
+/// each law typed in from the case file as the script types it.
 pub struct Driven {
     pub paper: PaperKinematics,
-    pub holding: f64,
-    pub hoist: Profile,
-    pub slew: Profile,
+    pub hoist_motor: Motor,
+    pub slew_motor: Motor,
+    pub hoist_brake: BrakeLaw,
+    pub slew_brake: BrakeLaw,
+    pub friction: FrictionLaw,
 }
 
 impl Driven {
-    /// Q(t) in `f64`.
-    pub fn forces(&self, t: f64) -> SVector<f64, 6> {
-        SVector::from([
-            self.holding + self.hoist.value(t),
-            0.0,
-            0.0,
-            0.0,
-            self.slew.value(t),
-            0.0,
-        ])
+    /// Q(t, q̇) in `f64`.
+    pub fn forces(&self, t: f64, qd: &SVector<f64, 6>) -> SVector<f64, 6> {
+        self.generalized_forces(t, &SVector::zeros(), qd)
     }
 }
 
@@ -234,16 +354,17 @@ impl Lagrangian<6> for Driven {
         &self,
         t: D,
         _q: &SVector<D, 6>,
-        _qd: &SVector<D, 6>,
+        qd: &SVector<D, 6>,
     ) -> SVector<D, 6> {
         let zero = D::zero();
+        let f = self.friction;
         SVector::from([
-            self.hoist.value_dual(t) + self.holding,
+            self.hoist_motor.torque(t, qd[0]) + self.hoist_brake.torque(t, qd[0]),
             zero,
             zero,
             zero,
-            self.slew.value_dual(t),
-            zero,
+            self.slew_motor.torque(t, qd[4]) + self.slew_brake.torque(t, qd[4]),
+            -(qd[5] / f.slip_speed).tanh() * f.sliding_torque,
         ])
     }
     fn equations_of_motion<S: DualScalar>(

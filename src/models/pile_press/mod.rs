@@ -166,6 +166,21 @@ impl PilePress {
         &self.slew
     }
 
+    /// The hoist brake (engaging at the scenario's `hoist_stop`).
+    pub fn hoist_brake(&self) -> &Brake {
+        &self.hoist_brake
+    }
+
+    /// The slewing brake (engaging at the scenario's `slew_stop`).
+    pub fn slew_brake(&self) -> &Brake {
+        &self.slew_brake
+    }
+
+    /// The slewing bearing's friction `Q₆`.
+    pub fn friction(&self) -> &CoulombFriction {
+        &self.friction
+    }
+
     /// The static equilibrium with the pile hanging still at `q₂ = 0`: `R·q₁ = q₂ = 0`, no
     /// sway, no twist `q₅ = i₂q₆ = 0`, at rest.
     pub fn static_equilibrium(&self) -> (SVector<f64, 6>, SVector<f64, 6>) {
