@@ -189,7 +189,10 @@ fn twins_energies_are_the_shipped_models() {
         // U's scale: the pile's weight times the rope length, ~5.6e5 J.
         assert!(rel(u_s - shift, u_t, 5.6e5) < 1e-13, "U {u_s} {u_t}");
         let (p_s, p_t) = (m.dissipation(0.0, &q, &qd), twin.dissipation(0.0, &q, &qd));
-        assert!(rel(p_s, p_t, p_s.abs().max(1e-300)) < 1e-13, "Φ {p_s} {p_t}");
+        assert!(
+            rel(p_s, p_t, p_s.abs().max(1e-300)) < 1e-13,
+            "Φ {p_s} {p_t}"
+        );
     }
 }
 
@@ -247,13 +250,18 @@ fn run_starts_in_static_equilibrium() {
 }
 
 /// A run of the shipped model and one of the twin, Dopri5 at 1e-9, agree at every sample time to
-/// well below what the comparison's 1e-6 runs reach (chaos-free: the states stay close).
+/// 1e-10 m, far below what the comparison's 1e-6 runs reach (2e-8 m): the two equations are the same.
 #[test]
 fn twin_and_shipped_model_run_alike() {
     let c = case();
     let m = press();
-    let solver = Dopri5::new(Options::default().rtol(1e-9).atol(1e-9).max_steps(10_000_000))
-        .unwrap();
+    let solver = Dopri5::new(
+        Options::default()
+            .rtol(1e-9)
+            .atol(1e-9)
+            .max_steps(10_000_000),
+    )
+    .unwrap();
     let (xs, stats) = c.run(&m, &solver);
     let (ys, _) = c.run(&c.model(), &solver);
     assert_eq!(xs.len(), c.sample_times().len());
@@ -263,7 +271,8 @@ fn twin_and_shipped_model_run_alike() {
         .zip(&ys)
         .map(|(a, b)| scipy_case::position_error(&c.params, a, b))
         .fold(0.0, f64::max);
-    assert!(worst < 1e-6, "{worst:e} m");
+    println!("shipped model against the twin at 1e-9: {worst:e} m");
+    assert!(worst < 1e-10, "{worst:e} m");
     // The shipped scenario's closed-loop drives hold their speeds: the pile lifted by about
     // R·52.6 rad/s·20 s = 1.85 m and held, the crane slewed by about 51.2/i₂ rad/s·30 s = 3.07 rad
     // and braked (the open-loop torques of the earlier case let the pile run back down).
@@ -278,5 +287,8 @@ fn twin_and_shipped_model_run_alike() {
 #[test]
 #[ignore = "prints the case file's entries for regenerating it"]
 fn print_shipped_entries() {
-    println!("{}", serde_json::to_string_pretty(&shipped_entries(&press())).unwrap());
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&shipped_entries(&press())).unwrap()
+    );
 }

@@ -79,14 +79,15 @@ mod mutants;
 mod pile_press;
 #[path = "pile_press_closed_form.rs"]
 mod pile_press_closed_form;
-// The SciPy comparison's case file is JSON (serde_json comes with `io`).
 #[cfg(feature = "models")]
 #[path = "pile_press_docs.rs"]
 mod pile_press_docs;
 #[cfg(feature = "models")]
 #[path = "pile_press_rigid.rs"]
 mod pile_press_rigid;
-#[cfg(feature = "io")]
+// The SciPy comparison's case file is JSON (serde_json comes with `io`); it is the shipped
+// pile-press scenario's (`models`).
+#[cfg(all(feature = "io", feature = "models"))]
 #[path = "pile_press_scipy_case.rs"]
 mod pile_press_scipy_case;
 #[path = "properties.rs"]

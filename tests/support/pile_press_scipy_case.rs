@@ -192,7 +192,7 @@ impl Case {
             sliding_torque: number(f, "sliding_torque").map_err(|e| format!("friction.{e}"))?,
             slip_speed: number(f, "slip_speed").map_err(|e| format!("friction.{e}"))?,
         };
-        if !(friction.slip_speed > 0.0) {
+        if friction.slip_speed.is_nan() || friction.slip_speed <= 0.0 {
             return Err("friction.slip_speed must be > 0".into());
         }
         Ok(Self {
