@@ -85,6 +85,11 @@ mod pile_press_docs;
 #[cfg(feature = "models")]
 #[path = "pile_press_rigid.rs"]
 mod pile_press_rigid;
+// The SciPy comparison's case file is JSON (serde_json comes with `io`); it is the shipped
+// pile-press scenario's (`models`).
+#[cfg(all(feature = "io", feature = "models"))]
+#[path = "pile_press_scipy_case.rs"]
+mod pile_press_scipy_case;
 #[path = "properties.rs"]
 mod properties;
 #[cfg(feature = "models")]
