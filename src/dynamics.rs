@@ -26,6 +26,7 @@
 //!
 //! [`docs/dynamics.md`]: https://github.com/lagrangian-rs/lagrangian/blob/main/docs/dynamics.md
 
+use crate::kinetic_jet::KineticJet;
 use crate::spd;
 use crate::{DualScalar, Error, Lagrangian};
 use nalgebra::{Const, SMatrix, SVector, U1};
@@ -38,6 +39,8 @@ pub(crate) type Grad<const N: usize> = DualVec<f64, Const<N>>;
 type GradOf<S, const N: usize> = DualVec<S, Const<N>>;
 type HessOf<S, const N: usize> = Dual2Vec<S, Const<N>>;
 type GradDirOf<S, const N: usize> = DualVec<Dual<S>, Const<N>>;
+/// The number of the generic path's pass over `T` (`src/kinetic_jet.rs`).
+type KJet<S, const N: usize> = KineticJet<S, Const<N>>;
 
 /// All terms of Lagrange's equations at one state, from one set of dual passes, and the energies
 /// the passes computed on the way.
@@ -384,11 +387,46 @@ pub(crate) fn dissipation_gradient<L: Lagrangian<N> + ?Sized, S: DualScalar, con
     (phi.eps.unwrap_generic(Const::<N>, U1), phi.re)
 }
 
-/// Every term of Lagrange's equations of `model` at one state by the generic AD path: `T` with a
-/// `Dual2SVec` over `q̇` for `M`, with a nested `DualSVec<Dual64>` for the velocity terms, and
-/// `T`, `U`, `Φ` with first-order `DualSVec`s for the gradients (derivation: [`docs/dynamics.md`]).
+/// `T`, `∂T/∂q`, `M = ∂²T/∂q̇²` and the convective terms `(∂²T/∂q̇∂q)q̇ + ∂²T/∂q̇∂t` from one
+/// evaluation of `T` with a [`KineticJet`]: `t` moving at unit rate, `qᵢ` with gradient `eᵢ`
+/// moving at `q̇ᵢ`, `q̇ᵢ` with `∂/∂q̇ = eᵢ`.
+pub(crate) fn kinetic_terms<L: Lagrangian<N> + ?Sized, S: DualScalar, const N: usize>(
+    l: &L,
+    t: S,
+    q: &SVector<S, N>,
+    qd: &SVector<S, N>,
+) -> KineticTerms<S, N> {
+    let qs = SVector::<KJet<S, N>, N>::from_fn(|i, _| KJet::coordinate(q[i], i, qd[i]));
+    let qds = SVector::<KJet<S, N>, N>::from_fn(|i, _| KJet::velocity(qd[i], i));
+    let tk = l.kinetic_energy(KJet::time(t), &qs, &qds);
+    KineticTerms {
+        value: tk.re,
+        wrt_q: tk.parts.dq,
+        mass_matrix: tk.hessian(),
+        convective: tk.parts.gs,
+    }
+}
+
+/// What one [`KineticJet`] pass of `T` yields.
+pub(crate) struct KineticTerms<S: DualScalar, const N: usize> {
+    /// `T`.
+    pub value: S,
+    /// `∂T/∂q`.
+    pub wrt_q: SVector<S, N>,
+    /// `∂²T/∂q̇²`, symmetric by construction (one triangle is computed).
+    pub mass_matrix: SMatrix<S, N, N>,
+    /// `(∂²T/∂q̇∂q)q̇ + ∂²T/∂q̇∂t`.
+    pub convective: SVector<S, N>,
+}
+
+/// Every term of Lagrange's equations of `model` at one state by the generic AD path: `T` once
+/// with the crate's [`KineticJet`] (value, `∂/∂q`, `∂/∂q̇`, `∂²/∂q̇²` and the derivative along the
+/// motion of `∂/∂q̇`, with a record of which parts can be non-zero, so that the `q̇`-Hessian is
+/// formed only where two velocity-dependent values meet), `U` with a first-order `DualSVec`
+/// over `q`, `Φ` with one over `q̇` (derivation: [`docs/dynamics.md`]).
 /// This is the default of [`Lagrangian::equations_of_motion`]; call it directly to test a faster
-/// override against it.
+/// override against it. It is exact for any smooth `T`, quadratic in `q̇` or not;
+/// [`derive_equations_of_motion_num_dual`] computes the same terms with num-dual's types alone.
 ///
 /// Generic over the scalar `S` of the state like [`Lagrangian::equations_of_motion`]: with
 /// `S = f64` it gives the terms, with a dual number their derivatives as well.
@@ -412,7 +450,61 @@ pub(crate) fn dissipation_gradient<L: Lagrangian<N> + ?Sized, S: DualScalar, con
 /// ```
 ///
 /// [`docs/dynamics.md`]: https://github.com/lagrangian-rs/lagrangian/blob/main/docs/dynamics.md
+/// [`KineticJet`]: https://github.com/lagrangian-rs/lagrangian/blob/main/src/kinetic_jet.rs
 pub fn derive_equations_of_motion<L: Lagrangian<N> + ?Sized, S: DualScalar, const N: usize>(
+    model: &L,
+    t: S,
+    q: &SVector<S, N>,
+    qd: &SVector<S, N>,
+) -> EquationsOfMotion<N, S> {
+    let kinetic = kinetic_terms(model, t, q, qd);
+    let (du_dq, potential_energy) = potential_gradient_of(model, t, q);
+    let (dissipation_forces, dissipation) = dissipation_gradient(model, t, q, qd);
+    EquationsOfMotion {
+        mass_matrix: kinetic.mass_matrix,
+        velocity_terms: kinetic.convective - kinetic.wrt_q,
+        dissipation_forces,
+        potential_gradient: du_dq,
+        generalized_forces: model.generalized_forces(t, q, qd),
+        kinetic_energy: kinetic.value,
+        potential_energy,
+        dissipation,
+    }
+}
+
+/// The same terms as [`derive_equations_of_motion`] from num-dual's types alone, by the route
+/// that was the default before the crate's `KineticJet`: `T` with a `Dual2SVec` over `q̇` for
+/// `M`, with a nested `DualSVec<Dual64>` for the velocity terms, and `T`, `U`, `Φ` with
+/// first-order `DualSVec`s for the gradients — four passes, each evaluating `T`'s functions of
+/// `q` again, the first carrying an N × N Hessian through every operation. It is slower
+/// (`docs/performance.md`) and kept as an independent reference: the tests compare the two
+/// routes term by term, and an override of [`Lagrangian::equations_of_motion`] can be checked
+/// against both.
+///
+/// ```
+/// use lagrangian::{derive_equations_of_motion, derive_equations_of_motion_num_dual};
+/// use lagrangian::{DualScalar, Lagrangian};
+/// use nalgebra::{vector, SVector};
+/// struct Pendulum;
+/// impl Lagrangian<1> for Pendulum {
+///     fn kinetic_energy<D: DualScalar>(&self, _t: D, _q: &SVector<D, 1>, qd: &SVector<D, 1>) -> D {
+///         qd[0] * qd[0] * 0.5
+///     }
+///     fn potential_energy<D: DualScalar>(&self, _t: D, q: &SVector<D, 1>) -> D {
+///         -q[0].cos() * 9.81
+///     }
+/// }
+/// let (q, qd) = (vector![0.3], vector![1.2]);
+/// let a = derive_equations_of_motion(&Pendulum, 0.0, &q, &qd);
+/// let b = derive_equations_of_motion_num_dual(&Pendulum, 0.0, &q, &qd);
+/// assert!((a.forcing() - b.forcing()).amax() < 1e-15);
+/// assert_eq!(a.mass_matrix, b.mass_matrix);
+/// ```
+pub fn derive_equations_of_motion_num_dual<
+    L: Lagrangian<N> + ?Sized,
+    S: DualScalar,
+    const N: usize,
+>(
     model: &L,
     t: S,
     q: &SVector<S, N>,
@@ -480,7 +572,7 @@ fn check_finite<const N: usize>(
 
 impl<L: Lagrangian<N> + ?Sized, const N: usize> Dynamics<N> for L {
     fn mass_matrix(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-        mass_matrix_and_momenta(self, t, q, qd).0
+        kinetic_terms(self, t, q, qd).mass_matrix
     }
 
     fn momenta(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
@@ -488,9 +580,8 @@ impl<L: Lagrangian<N> + ?Sized, const N: usize> Dynamics<N> for L {
     }
 
     fn velocity_terms(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
-        let (_, _, _, convective) = momentum_along(self, t, q, qd, &SVector::zeros());
-        let (dt_dq, _, _) = lagrangian_gradient(self, t, q, qd);
-        convective - dt_dq
+        let kinetic = kinetic_terms(self, t, q, qd);
+        kinetic.convective - kinetic.wrt_q
     }
 
     fn dissipation_forces(

@@ -66,6 +66,7 @@ mod error;
 pub mod functions;
 pub mod integrate;
 mod jet;
+mod kinetic_jet;
 pub mod kinematics;
 mod lagrangian;
 pub mod linear;
@@ -79,7 +80,8 @@ mod spd;
 #[cfg(feature = "parallel")]
 pub mod study;
 
-pub use dynamics::{derive_equations_of_motion, Dynamics, Energy, EquationsOfMotion, PowerBalance};
+pub use dynamics::{
+    derive_equations_of_motion, derive_equations_of_motion_num_dual, Dynamics, Energy, EquationsOfMotion, PowerBalance};
 pub use error::Error;
 pub use lagrangian::{DualScalar, Lagrangian};
 

@@ -7,7 +7,7 @@ mod closed_form;
 #[path = "support/pile_press_energies.rs"]
 mod energies;
 
-use energies::{PaperEnergies, PaperKinematics};
+use energies::{PaperEnergies, PaperKinematics, PaperVelocities};
 
 use lagrangian::{derive_equations_of_motion, Dynamics, Lagrangian};
 use nalgebra::{vector, SVector};
@@ -54,6 +54,21 @@ proptest! {
         for (a, b) in fast.velocity_terms.iter().zip(ad.velocity_terms.iter()) {
             prop_assert!(rel(*a, *b, hs) < 1e-10, "kinematics h {a} vs {b}");
         }
+        // T with the speeds typed out by hand, on the same generic path.
+        let typed = derive_equations_of_motion(&PaperVelocities(p), 0.0, &q, &qd);
+        for (a, b) in hand.mass_matrix.iter().zip(typed.mass_matrix.iter()) {
+            prop_assert!(rel(*a, *b, ms) < 1e-12, "velocities M {a} vs {b}");
+        }
+        for (a, b) in hand.velocity_terms.iter().zip(typed.velocity_terms.iter()) {
+            prop_assert!(rel(*a, *b, hs) < 1e-10, "velocities h {a} vs {b}");
+        }
+        for (a, b) in hand.potential_gradient.iter().zip(typed.potential_gradient.iter()) {
+            prop_assert!(rel(*a, *b, us) < 1e-10, "velocities dU {a} vs {b}");
+        }
+        for (a, b) in hand.dissipation_forces.iter().zip(typed.dissipation_forces.iter()) {
+            prop_assert!(rel(*a, *b, ds) < 1e-10, "velocities dPhi {a} vs {b}");
+        }
+        let qdd_typed = PaperVelocities(p).accelerations(0.0, &q, &qd).unwrap();
         let qdd_ad = ad.accelerations(0.0).unwrap();
         let qdd_fast = PaperKinematics(p).accelerations(0.0, &q, &qd).unwrap();
         let qdd_hand = closed_form::accelerations(&p, &q, &qd, &SVector::zeros()).unwrap();
@@ -63,6 +78,9 @@ proptest! {
         }
         for (a, b) in qdd_fast.iter().zip(qdd_ad.iter()) {
             prop_assert!(rel(*a, *b, s) < 1e-10, "kinematics qdd {a} vs {b}");
+        }
+        for (a, b) in qdd_typed.iter().zip(qdd_hand.iter()) {
+            prop_assert!(rel(*a, *b, s) < 1e-10, "velocities qdd {a} vs {b}");
         }
     }
 }

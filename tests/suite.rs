@@ -40,6 +40,8 @@ mod functions;
 #[cfg(feature = "models")]
 #[path = "fuzz.rs"]
 mod fuzz;
+#[path = "generic_route.rs"]
+mod generic_route;
 #[path = "hostile_inputs.rs"]
 mod hostile_inputs;
 #[path = "integrate_basic.rs"]

@@ -1,5 +1,6 @@
 //! The paper's pile-press energies typed in directly, for the closed-form test and the bench:
-//! the generic AD path (`PaperEnergies`) and the structured path (`PaperKinematics`).
+//! the generic AD path with T from the positions (`PaperEnergies`) or from the speeds typed out
+//! by hand (`PaperVelocities`), and the structured path (`PaperKinematics`).
 #![allow(dead_code)]
 
 use super::closed_form::Params;
@@ -49,6 +50,50 @@ impl Lagrangian<6> for PaperEnergies {
         let p = &self.0;
         let slip = qd[0] * p.r - qd[1];
         slip * slip * (0.5 * p.a * p.a * p.k)
+    }
+}
+
+/// The paper's energies as a user of the generic path types them: T eq. (15) with the speeds of
+/// the positions eqs. (2)–(10) differentiated by hand (ẋ₄ = … in terms of q, q̇ and the sines
+/// and cosines of q), no nested dual; Φ and U as [`PaperEnergies`].
+pub struct PaperVelocities(pub Params);
+
+impl Lagrangian<6> for PaperVelocities {
+    fn kinetic_energy<D: DualScalar>(&self, _t: D, q: &SVector<D, 6>, qd: &SVector<D, 6>) -> D {
+        let p = &self.0;
+        let (s3, c3) = (q[2].sin(), q[2].cos());
+        let (s4, c4) = (q[3].sin(), q[3].cos());
+        let (s6, c6) = (q[5].sin(), q[5].cos());
+        let f = -q[1] + p.f_q;
+        // ḟ = −q̇₂; the radial distance of the pile, r = l + f sin q₃ cos q₄, and its rate.
+        let fd = -qd[1];
+        let r = s3 * c4 * f + p.l;
+        let rd = c3 * c4 * f * qd[2] - s3 * s4 * f * qd[3] + s3 * c4 * fd;
+        // The tangential offset f sin q₄ and its rate.
+        let w = f * s4;
+        let wd = fd * s4 + f * c4 * qd[3];
+        // Eqs. (2)–(10): x₂ = l₂ cos q₆, y₂ = l₂ sin q₆, x₃ = −l₃ cos q₆, y₃ = −l₃ sin q₆,
+        // x₄ = r cos q₆ − w sin q₆, y₄ = r sin q₆ + w cos q₆, z₄ = −f cos q₃ cos q₄.
+        let x2d = -s6 * qd[5] * p.l2;
+        let y2d = c6 * qd[5] * p.l2;
+        let x3d = s6 * qd[5] * p.l3;
+        let y3d = -c6 * qd[5] * p.l3;
+        let x4d = rd * c6 - r * s6 * qd[5] - wd * s6 - w * c6 * qd[5];
+        let y4d = rd * s6 + r * c6 * qd[5] + wd * c6 - w * s6 * qd[5];
+        let z4d = -fd * c3 * c4 + f * s3 * c4 * qd[2] + f * c3 * s4 * qd[3];
+        (qd[0] * qd[0] * p.theta1
+            + (x2d * x2d + y2d * y2d) * p.m2
+            + (x3d * x3d + y3d * y3d) * p.m3
+            + (x4d * x4d + y4d * y4d + z4d * z4d) * p.m4
+            + qd[4] * qd[4] * p.theta5
+            + qd[5] * qd[5] * p.theta21)
+            * 0.5
+    }
+    fn potential_energy<D: DualScalar>(&self, t: D, q: &SVector<D, 6>) -> D {
+        PaperEnergies(self.0).potential_energy(t, q)
+    }
+    fn dissipation<D: DualScalar>(&self, t: D, q: &SVector<D, 6>, qd: &SVector<D, 6>) -> D {
+        PaperEnergies(self.0).dissipation(t, q, qd)
     }
 }
 

@@ -1,0 +1,280 @@
+//! The generic path's default route (`derive_equations_of_motion`: one `KineticJet` pass over T)
+//! against num-dual's four passes (`derive_equations_of_motion_num_dual`) at random states, term
+//! by term: the pile press with T from the positions and with the speeds typed by hand, pendulum
+//! chains, and kinetic energies that are not quadratic in q̇ (a relativistic particle; a T with
+//! q̇³ terms and an explicit time), with `f64` states and with dual-number states as the
+//! linearisation uses them.
+
+#[path = "support/pile_press_closed_form.rs"]
+mod closed_form;
+#[path = "support/pile_press_energies.rs"]
+mod energies;
+#[path = "support/seeds.rs"]
+mod seeds;
+
+use energies::{PaperEnergies, PaperVelocities};
+use lagrangian::num_dual::{DualSVec64, DualStruct};
+use lagrangian::{
+    derive_equations_of_motion, derive_equations_of_motion_num_dual, DualScalar, Dynamics,
+    EquationsOfMotion, Lagrangian,
+};
+use nalgebra::{vector, SVector};
+use proptest::prelude::*;
+
+/// The largest difference between two vectors relative to the larger of their largest entries.
+fn rel<'a>(a: impl IntoIterator<Item = &'a f64>, b: impl IntoIterator<Item = &'a f64>) -> f64 {
+    let (a, b): (Vec<f64>, Vec<f64>) = (a.into_iter().copied().collect(), b.into_iter().copied().collect());
+    let scale = a.iter().chain(&b).fold(0.0_f64, |m, x| m.max(x.abs()));
+    let diff = a.iter().zip(&b).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+    if scale == 0.0 {
+        diff
+    } else {
+        diff / scale
+    }
+}
+
+/// The largest relative difference over every term and energy of two sets of equations.
+fn worst<const N: usize>(a: &EquationsOfMotion<N>, b: &EquationsOfMotion<N>) -> f64 {
+    [
+        rel(a.mass_matrix.iter(), b.mass_matrix.iter()),
+        rel(a.velocity_terms.iter(), b.velocity_terms.iter()),
+        rel(a.dissipation_forces.iter(), b.dissipation_forces.iter()),
+        rel(a.potential_gradient.iter(), b.potential_gradient.iter()),
+        rel(a.generalized_forces.iter(), b.generalized_forces.iter()),
+        rel(&[a.kinetic_energy], &[b.kinetic_energy]),
+        rel(&[a.potential_energy], &[b.potential_energy]),
+        rel(&[a.dissipation], &[b.dissipation]),
+    ]
+    .iter()
+    .fold(0.0_f64, |m, e| m.max(*e))
+}
+
+/// Both routes at one state.
+fn routes<L: Lagrangian<N>, const N: usize>(
+    model: &L,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> f64 {
+    worst(
+        &derive_equations_of_motion(model, t, q, qd),
+        &derive_equations_of_motion_num_dual(model, t, q, qd),
+    )
+}
+
+/// A planar chain of `N` point masses with the bob velocities written out, as in
+/// `benches/accelerations.rs`.
+struct Chain<const N: usize> {
+    m: [f64; N],
+    l: [f64; N],
+}
+
+impl<const N: usize> Chain<N> {
+    fn new() -> Self {
+        Self {
+            m: std::array::from_fn(|i| 1.0 + 0.3 * i as f64),
+            l: std::array::from_fn(|i| 0.5 + 0.1 * i as f64),
+        }
+    }
+}
+
+impl<const N: usize> Lagrangian<N> for Chain<N> {
+    fn kinetic_energy<D: DualScalar>(&self, _t: D, q: &SVector<D, N>, qd: &SVector<D, N>) -> D {
+        let (mut vx, mut vy, mut t2) = (D::zero(), D::zero(), D::zero());
+        for i in 0..N {
+            vx += qd[i] * q[i].cos() * self.l[i];
+            vy += qd[i] * q[i].sin() * self.l[i];
+            t2 += (vx * vx + vy * vy) * self.m[i];
+        }
+        t2 * 0.5
+    }
+    fn potential_energy<D: DualScalar>(&self, _t: D, q: &SVector<D, N>) -> D {
+        let mut z = D::zero();
+        let mut u = D::zero();
+        for i in 0..N {
+            z -= q[i].cos() * self.l[i];
+            u += z * (self.m[i] * 9.81);
+        }
+        u
+    }
+}
+
+/// A relativistic particle in the plane in polar coordinates `(r, θ)`, in a Kepler field:
+/// `T = −mc²√(1 − (ṙ² + r²θ̇²)/c²)`, not a polynomial in q̇ (its mass matrix depends on q̇).
+struct Relativistic {
+    m: f64,
+    c: f64,
+    k: f64,
+}
+
+impl Lagrangian<2> for Relativistic {
+    fn kinetic_energy<D: DualScalar>(&self, _t: D, q: &SVector<D, 2>, qd: &SVector<D, 2>) -> D {
+        let v2 = qd[0] * qd[0] + q[0] * q[0] * qd[1] * qd[1];
+        -(-v2 / (self.c * self.c) + 1.0).sqrt() * (self.m * self.c * self.c)
+    }
+    fn potential_energy<D: DualScalar>(&self, _t: D, q: &SVector<D, 2>) -> D {
+        -q[0].recip() * self.k
+    }
+}
+
+/// A kinetic energy with q̇³ terms, a product of three velocities and an explicit time: every
+/// order of the jet meets every other.
+struct Cubic;
+
+impl Lagrangian<3> for Cubic {
+    fn kinetic_energy<D: DualScalar>(&self, t: D, q: &SVector<D, 3>, qd: &SVector<D, 3>) -> D {
+        (qd[0] * qd[0] + qd[1] * qd[1] * 2.0 + qd[2] * qd[2] * (q[0].cos() + 2.0)) * 0.5
+            + qd[0].powi(3) * q[1].sin() * 0.1
+            + qd[0] * qd[1] * qd[2] * t.cos() * 0.2
+            + (qd[1] * q[2] + t).exp() * 0.05
+            + qd[2] / (q[1] * q[1] + 1.0)
+    }
+    fn potential_energy<D: DualScalar>(&self, t: D, q: &SVector<D, 3>) -> D {
+        q[0] * q[0] * 0.5 + (q[1] * t).sin() + q[2].powi(4)
+    }
+    fn dissipation<D: DualScalar>(&self, _t: D, q: &SVector<D, 3>, qd: &SVector<D, 3>) -> D {
+        qd[0] * qd[0] * q[1].cos() * 0.1
+    }
+    fn generalized_forces<D: DualScalar>(
+        &self,
+        t: D,
+        _q: &SVector<D, 3>,
+        qd: &SVector<D, 3>,
+    ) -> SVector<D, 3> {
+        SVector::from([t.sin(), -qd[1], D::zero()])
+    }
+}
+
+/// The tolerance of the comparison: both routes are exact, so they differ by rounding alone.
+const TOLERANCE: f64 = 1e-12;
+
+proptest! {
+    #![proptest_config(seeds::seeded(ProptestConfig::default(), "generic_route_pile_press"))]
+    #[test]
+    fn pile_press_routes_agree(
+        q in prop::array::uniform6(-1.0..1.0f64),
+        v in prop::array::uniform6(-2.0..2.0f64),
+    ) {
+        let p = closed_form::Params::zyj860b();
+        let q = vector![q[0] * 100.0, q[1] * 3.0 + 1.5, q[2] * 0.6, q[3] * 0.6, q[4] * 100.0, q[5] * 3.2];
+        let qd = vector![v[0] * 30.0, v[1] * 0.2, v[2], v[3], v[4] * 30.0, v[5] * 0.2];
+        let e = routes(&PaperVelocities(p), 0.0, &q, &qd);
+        prop_assert!(e < TOLERANCE, "velocities typed by hand: {e:e}");
+        let e = routes(&PaperEnergies(p), 0.0, &q, &qd);
+        prop_assert!(e < TOLERANCE, "T from the positions: {e:e}");
+    }
+}
+
+proptest! {
+    #![proptest_config(seeds::seeded(ProptestConfig::default(), "generic_route_chains"))]
+    #[test]
+    fn chain_routes_agree(
+        q in prop::array::uniform8(-1.5..1.5f64),
+        v in prop::array::uniform8(-3.0..3.0f64),
+        t in -5.0..5.0f64,
+    ) {
+        let q8 = SVector::<f64, 8>::from(q);
+        let v8 = SVector::<f64, 8>::from(v);
+        let e = routes(&Chain::<8>::new(), t, &q8, &v8);
+        prop_assert!(e < TOLERANCE, "8-chain: {e:e}");
+        let q3 = q8.fixed_rows::<3>(0).into_owned();
+        let v3 = v8.fixed_rows::<3>(0).into_owned();
+        let e = routes(&Chain::<3>::new(), t, &q3, &v3);
+        prop_assert!(e < TOLERANCE, "3-chain: {e:e}");
+    }
+}
+
+proptest! {
+    #![proptest_config(seeds::seeded(ProptestConfig::default(), "generic_route_not_quadratic"))]
+    #[test]
+    fn routes_agree_for_a_kinetic_energy_not_quadratic_in_the_velocities(
+        r in 0.5..3.0f64, theta in -3.0..3.0f64,
+        v in prop::array::uniform2(-1.0..1.0f64),
+        q in prop::array::uniform3(-1.5..1.5f64),
+        w in prop::array::uniform3(-2.0..2.0f64),
+        t in -3.0..3.0f64,
+    ) {
+        // Speeds up to 0.8 c.
+        let particle = Relativistic { m: 2.0, c: 3.0, k: 5.0 };
+        let qd = vector![v[0] * 1.7, v[1] * 1.7 / r];
+        let e = routes(&particle, t, &vector![r, theta], &qd);
+        prop_assert!(e < TOLERANCE, "relativistic particle: {e:e}");
+        let e = routes(&Cubic, t, &SVector::from(q), &SVector::from(w));
+        prop_assert!(e < TOLERANCE, "T with q̇³ terms: {e:e}");
+    }
+}
+
+/// The relativistic particle's mass matrix against its closed form,
+/// `M = γ m (I' + γ² v vᵀ/c²)` in the metric of the polar coordinates: in Cartesian terms
+/// `∂²T/∂v² = γ m (1 + γ² v vᵀ/c²)`, and `v = (ṙ, r θ̇)` maps by `diag(1, r)`.
+#[test]
+fn relativistic_mass_matrix_has_its_closed_form() {
+    let particle = Relativistic { m: 2.0, c: 3.0, k: 5.0 };
+    let (r, rd, thd) = (1.3, 1.1, 0.9);
+    let m = particle.mass_matrix(0.0, &vector![r, 0.4], &vector![rd, thd]);
+    let v = vector![rd, r * thd];
+    let gamma = 1.0 / (1.0 - v.norm_squared() / 9.0).sqrt();
+    let cart = (nalgebra::Matrix2::identity() + v * v.transpose() * (gamma * gamma / 9.0)) * (gamma * 2.0);
+    let jac = nalgebra::Matrix2::new(1.0, 0.0, 0.0, r);
+    let expected = jac.transpose() * cart * jac;
+    let e = rel(m.iter(), expected.iter());
+    assert!(e < 1e-14, "M {m} against {expected}: {e:e}");
+}
+
+/// The two routes with the state a dual number (as `linear` differentiates the terms): the
+/// derivatives of every term agree too.
+#[test]
+fn routes_agree_on_dual_states() {
+    let p = closed_form::Params::zyj860b();
+    let model = PaperVelocities(p);
+    let q0 = vector![12.0, 0.02, 0.04, -0.03, 40.0, 0.08];
+    let qd0 = vector![50.0, 0.09, 0.1, -0.05, 51.0, 0.1];
+    for seed_velocities in [false, true] {
+        let lift = |x: &SVector<f64, 6>, seeded: bool| {
+            SVector::<DualSVec64<6>, 6>::from_fn(|i, _| {
+                let d = DualSVec64::<6>::from_re(x[i]);
+                if seeded {
+                    d.derivative(i)
+                } else {
+                    d
+                }
+            })
+        };
+        let (q, qd) = (lift(&q0, !seed_velocities), lift(&qd0, seed_velocities));
+        let t = DualSVec64::<6>::from_re(0.0);
+        let a = derive_equations_of_motion(&model, t, &q, &qd);
+        let b = derive_equations_of_motion_num_dual(&model, t, &q, &qd);
+        let parts = |e: &EquationsOfMotion<6, DualSVec64<6>>| -> Vec<f64> {
+            let mut out = Vec::new();
+            for x in e
+                .mass_matrix
+                .iter()
+                .chain(e.velocity_terms.iter())
+                .chain(e.potential_gradient.iter())
+                .chain(e.dissipation_forces.iter())
+            {
+                out.push(x.re());
+                out.extend(x.eps.unwrap_generic(nalgebra::Const::<6>, nalgebra::U1).iter());
+            }
+            out
+        };
+        let (pa, pb) = (parts(&a), parts(&b));
+        let e = rel(pa.iter(), pb.iter());
+        assert!(e < TOLERANCE, "seeded on {}: {e:e}", if seed_velocities { "q̇" } else { "q" });
+        // The derivatives are there: not all zero.
+        assert!(pa.iter().skip(1).any(|x| *x != 0.0));
+    }
+}
+
+/// The comparison can fail: a model whose mass differs by one part in 10¹⁰ is seen.
+#[test]
+fn the_comparison_sees_a_small_difference() {
+    let p = closed_form::Params::zyj860b();
+    let mut other = p;
+    other.m4 *= 1.0 + 1e-10;
+    let q = vector![12.0, 0.02, 0.04, -0.03, 40.0, 0.08];
+    let qd = vector![50.0, 0.09, 0.1, -0.05, 51.0, 0.1];
+    let a = derive_equations_of_motion(&PaperVelocities(p), 0.0, &q, &qd);
+    let b = derive_equations_of_motion_num_dual(&PaperVelocities(other), 0.0, &q, &qd);
+    assert!(worst(&a, &b) > 1e-11);
+}
