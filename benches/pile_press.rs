@@ -10,7 +10,7 @@ mod closed_form;
 mod energies;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use energies::{PaperEnergies, PaperKinematics};
+use energies::{PaperEnergies, PaperKinematics, PaperVelocities};
 use lagrangian::kinematics::{self, Kinematics};
 use lagrangian::linear;
 use lagrangian::models::pile_press::rigid::{BodyInertias, RigidBodyPilePress};
@@ -26,10 +26,15 @@ fn pile_press(c: &mut Criterion) {
     let qd = vector![50.0, 0.09, 0.1, -0.05, 51.0, 0.1];
     let zero = SVector::<f64, 6>::zeros();
     let generic = PaperEnergies(p);
+    let typed = PaperVelocities(p);
     let structured = PaperKinematics(p);
     let reference = closed_form::accelerations(&p, &q, &qd, &zero).unwrap();
     for got in [
         generic.accelerations(0.0, &q, &qd).unwrap(),
+        typed.accelerations(0.0, &q, &qd).unwrap(),
+        lagrangian::derive_equations_of_motion_num_dual(&typed, 0.0, &q, &qd)
+            .accelerations(0.0)
+            .unwrap(),
         structured.accelerations(0.0, &q, &qd).unwrap(),
     ] {
         assert!((got - reference).amax() <= 1e-9 * reference.amax());
@@ -38,6 +43,22 @@ fn pile_press(c: &mut Criterion) {
     let mut g = c.benchmark_group("pile_press_accelerations");
     g.bench_function("generic_ad", |b| {
         b.iter(|| generic.accelerations(0.0, black_box(&q), black_box(&qd)))
+    });
+    // T typed from the speeds by hand, as a user of the generic path writes it (issue 18,
+    // item 3): the default route (one `KineticJet` pass over T), and num-dual's four passes.
+    g.bench_function("generic_velocities_ad", |b| {
+        b.iter(|| typed.accelerations(0.0, black_box(&q), black_box(&qd)))
+    });
+    g.bench_function("generic_velocities_num_dual", |b| {
+        b.iter(|| {
+            lagrangian::derive_equations_of_motion_num_dual(
+                &typed,
+                0.0,
+                black_box(&q),
+                black_box(&qd),
+            )
+            .accelerations(0.0)
+        })
     });
     g.bench_function("kinematics_ad", |b| {
         b.iter(|| structured.accelerations(0.0, black_box(&q), black_box(&qd)))

@@ -106,7 +106,10 @@ fn old<L: Lagrangian<N>, const N: usize>(
 fn chain<const N: usize>(new: bool, count: u64) -> Result<f64, Error> {
     let q = SVector::<f64, N>::from_fn(|i, _| 0.3 * ((i as f64) * 0.7).sin());
     let qd = SVector::<f64, N>::from_fn(|i, _| 0.5 * ((i as f64) * 1.3).cos());
-    let (a, b) = (Chain::<N>.accelerations(0.0, &q, &qd)?, old(&Chain::<N>, &q, &qd)?);
+    let (a, b) = (
+        Chain::<N>.accelerations(0.0, &q, &qd)?,
+        old(&Chain::<N>, &q, &qd)?,
+    );
     check(&a, &b)?;
     let mut sink = 0.0;
     for _ in 0..count {

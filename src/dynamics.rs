@@ -9,20 +9,21 @@
 //! h = (∂²T/∂q̇∂q)·q̇ + ∂²T/∂q̇∂t − ∂T/∂q            (Coriolis, centrifugal, gyroscopic, rheonomic)
 //! ```
 //!
-//! Each term comes from one evaluation of an energy with the cheapest dual number that carries
-//! it (see [`docs/dynamics.md`] for the derivation):
+//! The terms come from three evaluations (see [`docs/dynamics.md`] for the derivation):
 //!
-//! | quantity                       | dual type                    | seeds                                   |
-//! |--------------------------------|------------------------------|-----------------------------------------|
-//! | `M`, `∂T/∂q̇`                   | `Dual2SVec<f64, N>`          | `q̇ⱼ` ← eⱼ                               |
-//! | `(∂²T/∂q̇∂q)q̇ + ∂²T/∂q̇∂t`       | `DualSVec<Dual64, N>`        | outer `q̇ⱼ` ← eⱼ; inner `(t,q)` ← `(1,q̇)` |
-//! | `∂T/∂q − ∂U/∂q`                | `DualSVec<f64, N>`           | `qⱼ` ← eⱼ                               |
-//! | `∂Φ/∂q̇`                        | `DualSVec<f64, N>`           | `q̇ⱼ` ← eⱼ                               |
+//! | quantity                                  | number                 | seeds                                        |
+//! |-------------------------------------------|------------------------|----------------------------------------------|
+//! | `T`, `∂T/∂q`, `M`, `(∂²T/∂q̇∂q)q̇ + ∂²T/∂q̇∂t` | `KineticJet<S, N>`     | `qⱼ`: ∂/∂q = eⱼ, d/ds = q̇ⱼ; `q̇ⱼ`: ∂/∂q̇ = eⱼ; `t`: d/ds = 1 |
+//! | `∂U/∂q`                                   | `DualSVec<S, N>`       | `qⱼ` ← eⱼ                                    |
+//! | `∂Φ/∂q̇`                                   | `DualSVec<S, N>`       | `q̇ⱼ` ← eⱼ                                    |
 //!
-//! The second row is a Jacobian–vector product: the directional derivative of the momentum
+//! The convective terms are a Jacobian–vector product: the derivative of the momentum
 //! `p = ∂T/∂q̇` along the motion `(ṫ, q̇) = (1, q̇)` at fixed `q̇`, without forming the N×N block
-//! `∂²T/∂q̇∂q`. Dual numbers propagate derivatives by the chain rule to machine precision, so the
-//! result is exact up to floating-point rounding: there is no truncation error to tune.
+//! `∂²T/∂q̇∂q`. The jet records which of its parts each value can have, so that the Hessian in `q̇`
+//! is formed only where two velocity-dependent values are multiplied (`src/kinetic_jet.rs`).
+//! Dual numbers propagate derivatives by the chain rule to machine precision, so the result is
+//! exact up to floating-point rounding: there is no truncation error to tune. The route before
+//! it, num-dual's types alone, is [`derive_equations_of_motion_num_dual`].
 //!
 //! [`docs/dynamics.md`]: https://github.com/lagrangian-rs/lagrangian/blob/main/docs/dynamics.md
 
@@ -403,9 +404,16 @@ pub(crate) fn kinetic_terms<L: Lagrangian<N> + ?Sized, S: DualScalar, const N: u
         value: tk.re,
         wrt_q: tk.parts.dq,
         mass_matrix: tk.hessian(),
-        convective: tk.parts.gs,
+        convective: tk.parts.gs(),
     }
 }
+
+/// The largest `N` for which [`derive_equations_of_motion`] takes the [`KineticJet`] pass; above
+/// it, num-dual's passes. Every value of either carries storage for an N × N Hessian (8 KiB at
+/// N = 32), and the jet's values, which carry more parts, are copied more often: on the N-chain
+/// the jet costs 0.47× num-dual's instructions at N = 4 and 0.72× at N = 16, but 1.37× at N = 32
+/// (`examples/generic_cost.rs`, `docs/performance.md`). A constant, so the test costs nothing.
+const KINETIC_JET_MAX_N: usize = 16;
 
 /// What one [`KineticJet`] pass of `T` yields.
 pub(crate) struct KineticTerms<S: DualScalar, const N: usize> {
@@ -426,7 +434,8 @@ pub(crate) struct KineticTerms<S: DualScalar, const N: usize> {
 /// over `q`, `Φ` with one over `q̇` (derivation: [`docs/dynamics.md`]).
 /// This is the default of [`Lagrangian::equations_of_motion`]; call it directly to test a faster
 /// override against it. It is exact for any smooth `T`, quadratic in `q̇` or not;
-/// [`derive_equations_of_motion_num_dual`] computes the same terms with num-dual's types alone.
+/// [`derive_equations_of_motion_num_dual`] computes the same terms with num-dual's types alone,
+/// and is what this function runs for more than 16 coordinates, where it measured cheaper.
 ///
 /// Generic over the scalar `S` of the state like [`Lagrangian::equations_of_motion`]: with
 /// `S = f64` it gives the terms, with a dual number their derivatives as well.
@@ -457,6 +466,9 @@ pub fn derive_equations_of_motion<L: Lagrangian<N> + ?Sized, S: DualScalar, cons
     q: &SVector<S, N>,
     qd: &SVector<S, N>,
 ) -> EquationsOfMotion<N, S> {
+    if N > KINETIC_JET_MAX_N {
+        return derive_equations_of_motion_num_dual(model, t, q, qd);
+    }
     let kinetic = kinetic_terms(model, t, q, qd);
     let (du_dq, potential_energy) = potential_gradient_of(model, t, q);
     let (dissipation_forces, dissipation) = dissipation_gradient(model, t, q, qd);
@@ -572,6 +584,9 @@ fn check_finite<const N: usize>(
 
 impl<L: Lagrangian<N> + ?Sized, const N: usize> Dynamics<N> for L {
     fn mass_matrix(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SMatrix<f64, N, N> {
+        if N > KINETIC_JET_MAX_N {
+            return mass_matrix_and_momenta(self, t, q, qd).0;
+        }
         kinetic_terms(self, t, q, qd).mass_matrix
     }
 
@@ -580,6 +595,10 @@ impl<L: Lagrangian<N> + ?Sized, const N: usize> Dynamics<N> for L {
     }
 
     fn velocity_terms(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
+        if N > KINETIC_JET_MAX_N {
+            let (_, _, _, convective) = momentum_along(self, t, q, qd, &SVector::zeros());
+            return convective - lagrangian_gradient(self, t, q, qd).0;
+        }
         let kinetic = kinetic_terms(self, t, q, qd);
         kinetic.convective - kinetic.wrt_q
     }

@@ -39,9 +39,8 @@
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, Scalar, U1};
 use num_dual::{
-    chain_rule, first, forward_binop, impl_add_sub_rem, impl_assign_ops, impl_comparisons,
-    impl_derivatives, impl_dual, impl_dual_struct, impl_float_const, impl_from_f,
-    impl_from_primitive, impl_inv, impl_iterator, impl_neg, impl_num, impl_scalar_op,
+    chain_rule, first, impl_comparisons, impl_derivatives, impl_dual_struct, impl_float_const,
+    impl_from_f, impl_from_primitive, impl_inv, impl_iterator, impl_neg, impl_num,
     impl_second_derivatives, impl_signed, impl_zero_one, second, third, zeroth, DualNum,
     DualNumFloat, DualStruct,
 };
@@ -61,132 +60,206 @@ pub(crate) const AFFINE: u8 = 2;
 /// Every part.
 pub(crate) const FULL: u8 = 3;
 
-/// The derivative parts of a [`KineticJet`], with their order. Parts above the order are zero
-/// (every constructor writes zeros), so that sums and products may read them without a test.
+/// `∂x/∂q̇` and its derivative along the motion.
+#[derive(Clone, Debug)]
+pub(crate) struct Velocity<T: Scalar, D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// `∂/∂q̇`.
+    pub g: OVector<T, D>,
+    /// `d/ds ∂/∂q̇`.
+    pub gs: OVector<T, D>,
+}
+
+impl<T: Scalar + Copy, const N: usize> Copy for Velocity<T, nalgebra::Const<N>> {}
+
+/// The derivative parts of a [`KineticJet`]. The parts a value cannot have are `None` (and the
+/// gradient of a constant zero), so that an operation on functions of `q` alone never touches
+/// the velocity parts or the Hessian, not even to write zeros.
 #[derive(Clone, Debug)]
 pub(crate) struct Parts<T: Scalar, D: Dim>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
-    /// [`CONSTANT`], [`CONFIGURATION`], [`AFFINE`] or [`FULL`].
-    pub order: u8,
+    /// No derivative at all (then `dq` and `ds` are zero and the options `None`).
+    pub constant: bool,
     /// `∂/∂q`.
     pub dq: OVector<T, D>,
     /// `d/ds` along `(1, q̇)` in `(t, q)`.
     pub ds: T,
-    /// `∂/∂q̇`.
-    pub g: OVector<T, D>,
-    /// `d/ds ∂/∂q̇`.
-    pub gs: OVector<T, D>,
-    /// `∂²/∂q̇²`, upper triangle.
-    pub h: OMatrix<T, D, D>,
+    /// `∂/∂q̇` and `d/ds ∂/∂q̇`, if the value depends on q̇.
+    pub vel: Option<Velocity<T, D>>,
+    /// `∂²/∂q̇²`, upper triangle (the lower one zero), if not zero by construction.
+    pub h: Option<OMatrix<T, D, D>>,
 }
 
 impl<T: Scalar + Copy, const N: usize> Copy for Parts<T, nalgebra::Const<N>> {}
+
+/// The dimension's compile-time length (only `Const<N>` occurs in this crate; a `Dyn` dimension
+/// would give empty parts).
+#[inline(always)]
+fn dim<D: Dim>() -> D {
+    D::from_usize(D::try_to_usize().unwrap_or(0))
+}
+
+/// `y += a · x`, without nalgebra's `axpy`, which multiplies `y` by its `β = 1` too.
+#[inline(always)]
+fn add_scaled<T: DualNum, D: Dim>(y: &mut OVector<T, D>, a: T, x: &OVector<T, D>)
+where
+    DefaultAllocator: Allocator<D>,
+{
+    y.zip_apply(x, |yi, xi| *yi += xi * a.clone());
+}
+
+/// `h += c · (a bᵀ + b aᵀ)` on the upper triangle, `c = 1` if `None` (`a = b` gives
+/// `2c · a aᵀ`).
+#[inline(always)]
+fn add_symmetric_product<T: DualNum, D: Dim>(
+    h: &mut OMatrix<T, D, D>,
+    a: &OVector<T, D>,
+    b: &OVector<T, D>,
+    c: Option<&T>,
+) where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    let n = a.len();
+    for j in 0..n {
+        for i in 0..=j {
+            let v = a[i].clone() * b[j].clone() + b[i].clone() * a[j].clone();
+            h[(i, j)] += match c {
+                Some(c) => v * c.clone(),
+                None => v,
+            };
+        }
+    }
+}
+
+/// `h · f`.
+#[inline(always)]
+fn upper_scaled<T: DualNum, D: Dim>(h: &OMatrix<T, D, D>, f: &T) -> OMatrix<T, D, D>
+where
+    DefaultAllocator: Allocator<D, D>,
+{
+    // The whole matrix (its lower triangle is zero): a loop over N² contiguous entries
+    // vectorises, one over the triangle does not, and measured slower.
+    h * f.clone()
+}
 
 impl<T: DualNum, D: Dim> Parts<T, D>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
-    /// Every part zero. The dimension's compile-time length is used (only `Const<N>` occurs in
-    /// this crate; a `Dyn` dimension would give empty parts).
-    #[inline]
+    /// Every part zero.
+    #[inline(always)]
     fn zero() -> Self {
-        let n = D::from_usize(D::try_to_usize().unwrap_or(0));
         Self {
-            order: CONSTANT,
-            dq: OVector::zeros_generic(n, U1),
+            constant: true,
+            dq: OVector::zeros_generic(dim::<D>(), U1),
             ds: T::zero(),
-            g: OVector::zeros_generic(n, U1),
-            gs: OVector::zeros_generic(n, U1),
-            h: OMatrix::zeros_generic(n, n),
+            vel: None,
+            h: None,
         }
     }
 
-    /// `self + other` (or `self − other`) part by part, only over the parts `other` can have.
-    #[inline]
-    fn accumulate(&mut self, other: &Self, subtract: bool) {
-        if subtract {
-            if other.order >= CONFIGURATION {
-                self.dq -= &other.dq;
-                self.ds -= other.ds.clone();
-            }
-            if other.order >= AFFINE {
-                self.g -= &other.g;
-                self.gs -= &other.gs;
-            }
-            if other.order >= FULL {
-                self.h -= &other.h;
-            }
+    /// [`CONSTANT`], [`CONFIGURATION`], [`AFFINE`] or [`FULL`].
+    pub fn order(&self) -> u8 {
+        if self.h.is_some() {
+            FULL
+        } else if self.vel.is_some() {
+            AFFINE
+        } else if self.constant {
+            CONSTANT
         } else {
-            if other.order >= CONFIGURATION {
-                self.dq += &other.dq;
-                self.ds += other.ds.clone();
-            }
-            if other.order >= AFFINE {
-                self.g += &other.g;
-                self.gs += &other.gs;
-            }
-            if other.order >= FULL {
-                self.h += &other.h;
-            }
+            CONFIGURATION
         }
-        self.order = self.order.max(other.order);
+    }
+
+    /// `∂/∂q̇` (zero if the value does not depend on q̇).
+    pub fn g(&self) -> OVector<T, D> {
+        self.vel
+            .as_ref()
+            .map_or_else(|| OVector::zeros_generic(dim::<D>(), U1), |v| v.g.clone())
+    }
+
+    /// `d/ds ∂/∂q̇`.
+    pub fn gs(&self) -> OVector<T, D> {
+        self.vel
+            .as_ref()
+            .map_or_else(|| OVector::zeros_generic(dim::<D>(), U1), |v| v.gs.clone())
     }
 
     /// Every part times `f`.
-    #[inline]
-    fn scale_by(&mut self, f: &T) {
-        if self.order >= CONFIGURATION {
-            self.dq *= f.clone();
-            self.ds *= f.clone();
+    #[inline(always)]
+    fn scaled(&self, f: &T) -> Self {
+        if self.constant {
+            return Self::zero();
         }
-        if self.order >= AFFINE {
-            self.g *= f.clone();
-            self.gs *= f.clone();
-        }
-        if self.order >= FULL {
-            self.h *= f.clone();
+        Self {
+            constant: false,
+            dq: &self.dq * f.clone(),
+            ds: self.ds.clone() * f.clone(),
+            vel: self.vel.as_ref().map(|v| Velocity {
+                g: &v.g * f.clone(),
+                gs: &v.gs * f.clone(),
+            }),
+            h: self.h.as_ref().map(|h| upper_scaled(h, f)),
         }
     }
 
-    /// `h += c · (a bᵀ + b aᵀ)` on the upper triangle (`a = b` gives `2c · a aᵀ`).
-    #[inline]
-    fn add_symmetric_product(&mut self, a: &OVector<T, D>, b: &OVector<T, D>, c: Option<&T>) {
-        let n = a.len();
-        for j in 0..n {
-            for i in 0..=j {
-                let v = a[i].clone() * b[j].clone() + b[i].clone() * a[j].clone();
-                self.h[(i, j)] += match c {
-                    Some(c) => v * c.clone(),
-                    None => v,
-                };
+    /// `self + other` (or `self − other`) part by part, over the parts `other` has.
+    #[inline(always)]
+    fn accumulate(&mut self, other: &Self, subtract: bool) {
+        if other.constant {
+            return;
+        }
+        self.constant = false;
+        if subtract {
+            self.dq -= &other.dq;
+            self.ds -= other.ds.clone();
+        } else {
+            self.dq += &other.dq;
+            self.ds += other.ds.clone();
+        }
+        match (&mut self.vel, &other.vel) {
+            (_, None) => {}
+            (Some(v), Some(w)) => {
+                if subtract {
+                    v.g -= &w.g;
+                    v.gs -= &w.gs;
+                } else {
+                    v.g += &w.g;
+                    v.gs += &w.gs;
+                }
+            }
+            (v @ None, Some(w)) => {
+                *v = Some(if subtract {
+                    Velocity {
+                        g: -w.g.clone(),
+                        gs: -w.gs.clone(),
+                    }
+                } else {
+                    w.clone()
+                })
             }
         }
-    }
-}
-
-impl<T: DualNum, D: Dim> Add<&Parts<T, D>> for Parts<T, D>
-where
-    DefaultAllocator: Allocator<D> + Allocator<D, D>,
-{
-    type Output = Self;
-    #[inline]
-    fn add(mut self, other: &Self) -> Self {
-        self.accumulate(other, false);
-        self
-    }
-}
-
-impl<T: DualNum, D: Dim> Sub<&Parts<T, D>> for Parts<T, D>
-where
-    DefaultAllocator: Allocator<D> + Allocator<D, D>,
-{
-    type Output = Self;
-    #[inline]
-    fn sub(mut self, other: &Self) -> Self {
-        self.accumulate(other, true);
-        self
+        match (&mut self.h, &other.h) {
+            (_, None) => {}
+            (Some(h), Some(k)) => {
+                if subtract {
+                    *h -= k;
+                } else {
+                    *h += k;
+                }
+            }
+            (h @ None, Some(k)) => {
+                *h = Some(if subtract {
+                    upper_scaled(k, &-T::one())
+                } else {
+                    k.clone()
+                })
+            }
+        }
     }
 }
 
@@ -195,30 +268,18 @@ where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
     type Output = Self;
-    #[inline]
-    fn neg(mut self) -> Self {
-        self.scale_by(&-T::one());
-        self
-    }
-}
-
-impl<T: DualNum, D: Dim> AddAssign for Parts<T, D>
-where
-    DefaultAllocator: Allocator<D> + Allocator<D, D>,
-{
-    #[inline]
-    fn add_assign(&mut self, other: Self) {
-        self.accumulate(&other, false);
-    }
-}
-
-impl<T: DualNum, D: Dim> SubAssign for Parts<T, D>
-where
-    DefaultAllocator: Allocator<D> + Allocator<D, D>,
-{
-    #[inline]
-    fn sub_assign(&mut self, other: Self) {
-        self.accumulate(&other, true);
+    #[inline(always)]
+    fn neg(self) -> Self {
+        if self.constant {
+            return self;
+        }
+        Self {
+            constant: false,
+            dq: -self.dq,
+            ds: -self.ds,
+            vel: self.vel.map(|v| Velocity { g: -v.g, gs: -v.gs }),
+            h: self.h.map(|h| upper_scaled(&h, &-T::one())),
+        }
     }
 }
 
@@ -226,9 +287,20 @@ impl<T: DualNum, D: Dim> MulAssign<T> for Parts<T, D>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
-    #[inline]
-    fn mul_assign(&mut self, factor: T) {
-        self.scale_by(&factor);
+    #[inline(always)]
+    fn mul_assign(&mut self, f: T) {
+        if self.constant {
+            return;
+        }
+        self.dq *= f.clone();
+        self.ds *= f.clone();
+        if let Some(v) = &mut self.vel {
+            v.g *= f.clone();
+            v.gs *= f.clone();
+        }
+        if let Some(h) = &mut self.h {
+            *h *= f;
+        }
     }
 }
 
@@ -236,19 +308,20 @@ impl<T: DualNum, D: Dim> DivAssign<T> for Parts<T, D>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
-    #[inline]
-    fn div_assign(&mut self, divisor: T) {
+    #[inline(always)]
+    fn div_assign(&mut self, f: T) {
         // Divided part by part, as num-dual does, rather than multiplied by a rounded 1/x.
-        if self.order >= CONFIGURATION {
-            self.dq /= divisor.clone();
-            self.ds /= divisor.clone();
+        if self.constant {
+            return;
         }
-        if self.order >= AFFINE {
-            self.g /= divisor.clone();
-            self.gs /= divisor.clone();
+        self.dq /= f.clone();
+        self.ds /= f.clone();
+        if let Some(v) = &mut self.vel {
+            v.g /= f.clone();
+            v.gs /= f.clone();
         }
-        if self.order >= FULL {
-            self.h /= divisor;
+        if let Some(h) = &mut self.h {
+            *h /= f;
         }
     }
 }
@@ -258,9 +331,9 @@ where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
     type Output = Self;
-    #[inline]
+    #[inline(always)]
     fn mul(mut self, factor: &T) -> Self {
-        self.scale_by(factor);
+        self *= factor.clone();
         self
     }
 }
@@ -285,13 +358,13 @@ where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
     /// From its parts.
-    #[inline]
+    #[inline(always)]
     pub fn new(re: T, parts: Parts<T, D>) -> Self {
         Self { re, parts }
     }
 
     /// A constant.
-    #[inline]
+    #[inline(always)]
     pub fn from_re(re: T) -> Self {
         Self::new(re, Parts::zero())
     }
@@ -301,35 +374,49 @@ where
     pub fn time(t: T) -> Self {
         let mut x = Self::from_re(t);
         x.parts.ds = T::one();
-        x.parts.order = CONFIGURATION;
+        x.parts.constant = false;
         x
     }
 
     /// `f(x)` from `f(re)`, `f′(re)`, `f″(re)`. A constant stays a constant even where `f′` or
     /// `f″` is infinite (`sqrt` at 0, `acos` at 1), as with num-dual's empty derivatives.
-    #[inline]
+    #[inline(always)]
     fn chain_rule(&self, f0: T, f1: T, f2: T) -> Self {
         let a = &self.parts;
-        if a.order == CONSTANT {
+        if a.constant {
             return Self::from_re(f0);
         }
-        let mut p = Parts::zero();
-        p.dq = &a.dq * f1.clone();
-        p.ds = a.ds.clone() * f1.clone();
-        p.order = CONFIGURATION;
-        if a.order >= AFFINE {
-            p.g = &a.g * f1.clone();
-            p.gs = &a.gs * f1.clone();
-            p.gs.axpy(a.ds.clone() * f2.clone(), &a.g, T::one());
-            if a.order >= FULL {
-                p.h = &a.h * f1;
+        let (vel, h) = match &a.vel {
+            None => (None, None),
+            Some(v) => {
+                let mut gs = &v.gs * f1.clone();
+                add_scaled(&mut gs, a.ds.clone() * f2.clone(), &v.g);
+                let mut h = match &a.h {
+                    Some(h) => upper_scaled(h, &f1),
+                    None => OMatrix::zeros_generic(dim::<D>(), dim::<D>()),
+                };
+                // f″ g gᵀ = ½ f″ (g gᵀ + g gᵀ).
+                let half = T::from(T::Primitive::HALF);
+                add_symmetric_product(&mut h, &v.g, &v.g, Some(&(f2 * half)));
+                (
+                    Some(Velocity {
+                        g: &v.g * f1.clone(),
+                        gs,
+                    }),
+                    Some(h),
+                )
             }
-            // f″ g gᵀ = ½ f″ (g gᵀ + g gᵀ).
-            let half = T::from(T::Primitive::HALF);
-            p.add_symmetric_product(&a.g, &a.g, Some(&(f2 * half)));
-            p.order = FULL;
-        }
-        Self::new(f0, p)
+        };
+        Self::new(
+            f0,
+            Parts {
+                constant: false,
+                dq: &a.dq * f1.clone(),
+                ds: a.ds.clone() * f1,
+                vel,
+                h,
+            },
+        )
     }
 }
 
@@ -340,7 +427,7 @@ impl<T: DualNum, const N: usize> KineticJet<T, nalgebra::Const<N>> {
         let mut x = Self::from_re(re);
         x.parts.dq[index] = T::one();
         x.parts.ds = rate;
-        x.parts.order = CONFIGURATION;
+        x.parts.constant = false;
         x
     }
 
@@ -348,15 +435,22 @@ impl<T: DualNum, const N: usize> KineticJet<T, nalgebra::Const<N>> {
     #[inline]
     pub fn velocity(re: T, index: usize) -> Self {
         let mut x = Self::from_re(re);
-        x.parts.g[index] = T::one();
-        x.parts.order = AFFINE;
+        let mut g = nalgebra::SVector::<T, N>::zeros();
+        g[index] = T::one();
+        x.parts.vel = Some(Velocity {
+            g,
+            gs: nalgebra::SVector::zeros(),
+        });
+        x.parts.constant = false;
         x
     }
 
     /// `∂²x/∂q̇²` as a full symmetric matrix.
     pub fn hessian(&self) -> nalgebra::SMatrix<T, N, N> {
-        let h = &self.parts.h;
-        nalgebra::SMatrix::from_fn(|i, j| h[(i.min(j), i.max(j))].clone())
+        match &self.parts.h {
+            Some(h) => nalgebra::SMatrix::from_fn(|i, j| h[(i.min(j), i.max(j))].clone()),
+            None => nalgebra::SMatrix::zeros(),
+        }
     }
 }
 
@@ -366,39 +460,73 @@ where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
     type Output = KineticJet<T, D>;
-    #[inline]
+    #[inline(always)]
     fn mul(self, other: &KineticJet<T, D>) -> KineticJet<T, D> {
         let (a, b) = (&self.parts, &other.parts);
         let (ar, br) = (&self.re, &other.re);
         let re = ar.clone() * br.clone();
-        // Fast paths: a constant factor scales the other one.
-        if a.order == CONSTANT {
-            return KineticJet::new(re, b.clone() * ar);
+        // A constant factor scales the other one.
+        if a.constant {
+            return KineticJet::new(re, b.scaled(ar));
         }
-        if b.order == CONSTANT {
-            return KineticJet::new(re, a.clone() * br);
+        if b.constant {
+            return KineticJet::new(re, a.scaled(br));
         }
-        let mut p = a.clone() * br;
-        p.dq.axpy(ar.clone(), &b.dq, T::one());
-        p.ds += b.ds.clone() * ar.clone();
-        if a.order >= AFFINE {
-            p.gs.axpy(b.ds.clone(), &a.g, T::one());
+        let mut dq = &a.dq * br.clone();
+        add_scaled(&mut dq, ar.clone(), &b.dq);
+        let ds = a.ds.clone() * br.clone() + b.ds.clone() * ar.clone();
+        let vel = match (&a.vel, &b.vel) {
+            (None, None) => None,
+            (Some(v), None) => {
+                let mut gs = &v.gs * br.clone();
+                add_scaled(&mut gs, b.ds.clone(), &v.g);
+                Some(Velocity {
+                    g: &v.g * br.clone(),
+                    gs,
+                })
+            }
+            (None, Some(w)) => {
+                let mut gs = &w.gs * ar.clone();
+                add_scaled(&mut gs, a.ds.clone(), &w.g);
+                Some(Velocity {
+                    g: &w.g * ar.clone(),
+                    gs,
+                })
+            }
+            (Some(v), Some(w)) => {
+                let mut g = &v.g * br.clone();
+                add_scaled(&mut g, ar.clone(), &w.g);
+                let mut gs = &v.gs * br.clone();
+                add_scaled(&mut gs, b.ds.clone(), &v.g);
+                add_scaled(&mut gs, ar.clone(), &w.gs);
+                add_scaled(&mut gs, a.ds.clone(), &w.g);
+                Some(Velocity { g, gs })
+            }
+        };
+        let mut h = match (&a.h, &b.h) {
+            (None, None) => None,
+            (Some(h), None) => Some(upper_scaled(h, br)),
+            (None, Some(k)) => Some(upper_scaled(k, ar)),
+            (Some(h), Some(k)) => {
+                let mut out = h * br.clone();
+                out.zip_apply(k, |x, y| *x += y * ar.clone());
+                Some(out)
+            }
+        };
+        if let (Some(v), Some(w)) = (&a.vel, &b.vel) {
+            let h = h.get_or_insert_with(|| OMatrix::zeros_generic(dim::<D>(), dim::<D>()));
+            add_symmetric_product(h, &v.g, &w.g, None);
         }
-        if b.order >= AFFINE {
-            p.g.axpy(ar.clone(), &b.g, T::one());
-            p.gs.axpy(ar.clone(), &b.gs, T::one());
-            p.gs.axpy(a.ds.clone(), &b.g, T::one());
-        }
-        if b.order >= FULL {
-            p.h += &b.h * ar.clone();
-        }
-        if a.order >= AFFINE && b.order >= AFFINE {
-            p.add_symmetric_product(&a.g, &b.g, None);
-            p.order = FULL;
-        } else {
-            p.order = a.order.max(b.order);
-        }
-        KineticJet::new(re, p)
+        KineticJet::new(
+            re,
+            Parts {
+                constant: false,
+                dq,
+                ds,
+                vel,
+                h,
+            },
+        )
     }
 }
 
@@ -408,9 +536,9 @@ where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
     type Output = KineticJet<T, D>;
-    #[inline]
+    #[inline(always)]
     fn div(self, other: &KineticJet<T, D>) -> KineticJet<T, D> {
-        if other.parts.order == CONSTANT {
+        if other.parts.constant {
             // A division by a constant divides every part (no rounded reciprocal).
             let mut p = self.parts.clone();
             p /= other.re.clone();
@@ -433,18 +561,239 @@ where
             f,
             "{} (order {}; ∂q {:?}; d/ds {}; ∂q̇ {:?}; d/ds ∂q̇ {:?}; ∂²q̇ {:?})",
             self.re,
-            p.order,
+            p.order(),
             p.dq.as_slice(),
             p.ds,
-            p.g.as_slice(),
-            p.gs.as_slice(),
-            p.h.as_slice()
+            p.g().as_slice(),
+            p.gs().as_slice(),
+            p.h.as_ref().map(|h| h.as_slice())
         )
     }
 }
 
+/// The arithmetic operators in every by-value/by-reference combination, and the scalar
+/// operators, as num-dual's `impl_add_sub_rem!`, `forward_binop!` and `impl_scalar_op!` write
+/// them but `#[inline(always)]`: a jet is a few hundred bytes, and a call that is not inlined
+/// copies its arguments and its result (measured: a third of the pass in `memcpy`).
+macro_rules! kinetic_jet_ops {
+    ($($trt:ident, $mth:ident, $op:tt);*) => {$(
+        impl<T: DualNum, D: Dim> $trt<KineticJet<T, D>> for &KineticJet<T, D>
+        where
+            DefaultAllocator: Allocator<D> + Allocator<D, D>,
+        {
+            type Output = KineticJet<T, D>;
+            #[inline(always)]
+            fn $mth(self, rhs: KineticJet<T, D>) -> KineticJet<T, D> {
+                self $op &rhs
+            }
+        }
+
+        impl<T: DualNum, D: Dim> $trt<&KineticJet<T, D>> for KineticJet<T, D>
+        where
+            DefaultAllocator: Allocator<D> + Allocator<D, D>,
+        {
+            type Output = KineticJet<T, D>;
+            #[inline(always)]
+            fn $mth(self, rhs: &KineticJet<T, D>) -> KineticJet<T, D> {
+                &self $op rhs
+            }
+        }
+
+        impl<T: DualNum, D: Dim> $trt for KineticJet<T, D>
+        where
+            DefaultAllocator: Allocator<D> + Allocator<D, D>,
+        {
+            type Output = KineticJet<T, D>;
+            #[inline(always)]
+            fn $mth(self, rhs: KineticJet<T, D>) -> KineticJet<T, D> {
+                &self $op &rhs
+            }
+        }
+    )*};
+}
+
+kinetic_jet_ops!(Add, add, +; Sub, sub, -; Mul, mul, *; Div, div, /);
+
+impl<T: DualNum, D: Dim> Add<&KineticJet<T, D>> for &KineticJet<T, D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    type Output = KineticJet<T, D>;
+    #[inline(always)]
+    fn add(self, other: &KineticJet<T, D>) -> KineticJet<T, D> {
+        // A copy and an in-place sum: measured cheaper than building the sum part by part.
+        let mut parts = self.parts.clone();
+        parts.accumulate(&other.parts, false);
+        KineticJet::new(self.re.clone() + &other.re, parts)
+    }
+}
+
+impl<T: DualNum, D: Dim> Sub<&KineticJet<T, D>> for &KineticJet<T, D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    type Output = KineticJet<T, D>;
+    #[inline(always)]
+    fn sub(self, other: &KineticJet<T, D>) -> KineticJet<T, D> {
+        let mut parts = self.parts.clone();
+        parts.accumulate(&other.parts, true);
+        KineticJet::new(self.re.clone() - &other.re, parts)
+    }
+}
+
+/// `%` is not implemented, as in num-dual (energies have no use for it).
+impl<T: DualNum, D: Dim> Rem<&KineticJet<T, D>> for &KineticJet<T, D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    type Output = KineticJet<T, D>;
+    fn rem(self, _other: &KineticJet<T, D>) -> KineticJet<T, D> {
+        unimplemented!()
+    }
+}
+
+/// The scalar operators (`x * 0.5`, `x + 2.0`, …), in place.
+macro_rules! kinetic_jet_scalar_ops {
+    ($($trt:ident, $mth:ident, $atrt:ident, $amth:ident, |$s:ident, $f:ident| $body:block);*) => {$(
+        impl<T: DualNum<Primitive = F>, F: DualNumFloat, D: Dim> $atrt<F> for KineticJet<T, D>
+        where
+            DefaultAllocator: Allocator<D> + Allocator<D, D>,
+        {
+            #[inline(always)]
+            fn $amth(&mut self, other: F) {
+                let ($s, $f) = (self, other);
+                $body
+            }
+        }
+
+        impl<T: DualNum<Primitive = F>, F: DualNumFloat, D: Dim> $trt<F> for KineticJet<T, D>
+        where
+            DefaultAllocator: Allocator<D> + Allocator<D, D>,
+        {
+            type Output = Self;
+            #[inline(always)]
+            fn $mth(mut self, other: F) -> Self {
+                self.$amth(other);
+                self
+            }
+        }
+    )*};
+}
+
+kinetic_jet_scalar_ops!(
+    Mul, mul, MulAssign, mul_assign, |s, f| {
+        s.re *= f;
+        s.parts *= T::from(f);
+    };
+    Div, div, DivAssign, div_assign, |s, f| {
+        s.re /= f;
+        s.parts /= T::from(f);
+    };
+    Add, add, AddAssign, add_assign, |s, f| {
+        s.re += f;
+    };
+    Sub, sub, SubAssign, sub_assign, |s, f| {
+        s.re -= f;
+    };
+    Rem, rem, RemAssign, rem_assign, |_s, _f| {
+        unimplemented!()
+    }
+);
+
+impl<T: DualNum, D: Dim> AddAssign for KineticJet<T, D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    #[inline(always)]
+    fn add_assign(&mut self, other: Self) {
+        self.re += other.re;
+        self.parts.accumulate(&other.parts, false);
+    }
+}
+
+impl<T: DualNum, D: Dim> SubAssign for KineticJet<T, D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    #[inline(always)]
+    fn sub_assign(&mut self, other: Self) {
+        self.re -= other.re;
+        self.parts.accumulate(&other.parts, true);
+    }
+}
+
+impl<T: DualNum, D: Dim> MulAssign for KineticJet<T, D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    #[inline(always)]
+    fn mul_assign(&mut self, other: Self) {
+        *self = &*self * &other;
+    }
+}
+
+impl<T: DualNum, D: Dim> DivAssign for KineticJet<T, D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    #[inline(always)]
+    fn div_assign(&mut self, other: Self) {
+        *self = &*self / &other;
+    }
+}
+
+impl<T: DualNum, D: Dim> RemAssign for KineticJet<T, D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    fn rem_assign(&mut self, _other: Self) {
+        unimplemented!()
+    }
+}
+
+impl<T: DualNum, D: Dim> Rem for KineticJet<T, D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    type Output = Self;
+    fn rem(self, _other: Self) -> Self {
+        unimplemented!()
+    }
+}
+
+impl<T: DualNum, D: Dim> Rem<&KineticJet<T, D>> for KineticJet<T, D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    type Output = Self;
+    fn rem(self, _other: &Self) -> Self {
+        unimplemented!()
+    }
+}
+
+impl<T: DualNum, D: Dim> Rem<KineticJet<T, D>> for &KineticJet<T, D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    type Output = KineticJet<T, D>;
+    fn rem(self, _other: KineticJet<T, D>) -> KineticJet<T, D> {
+        unimplemented!()
+    }
+}
+
+// The rest of num-dual's `impl_dual!`, and its elementary functions through `chain_rule`.
 impl_second_derivatives!(KineticJet, [parts], [D], [D], [D, D]);
-impl_dual!(KineticJet, [parts], [D], [D], [D, D]);
+impl_from_f!(KineticJet, [parts], [D], [D], [D, D]);
+impl_zero_one!(KineticJet, [D], [D], [D, D]);
+impl_neg!(KineticJet, [parts], [D], [D], [D, D]);
+impl_inv!(KineticJet, [D], [D], [D, D]);
+impl_iterator!(KineticJet, [D], [D], [D, D]);
+impl_from_primitive!(KineticJet, [D], [D], [D, D]);
+impl_signed!(KineticJet, [D], [D], [D, D]);
+impl_num!(KineticJet, [D], [D], [D, D]);
+impl_float_const!(KineticJet, [D], [D], [D, D]);
+impl_dual_struct!(KineticJet, [D], [D], [D, D]);
+impl_comparisons!(KineticJet, [D], [D], [D, D]);
 
 #[cfg(test)]
 mod tests {
@@ -467,20 +816,14 @@ mod tests {
         let ds = dir.re.eps;
         // num-dual's Hessian is symmetric up to rounding; the jet's is symmetric by construction.
         let h = (h + h.transpose()) * 0.5;
-        let scale = 1.0
-            + hess.re.abs()
-            + g.norm()
-            + h.norm()
-            + dq.norm()
-            + ds.abs()
-            + gs.norm();
+        let scale = 1.0 + hess.re.abs() + g.norm() + h.norm() + dq.norm() + ds.abs() + gs.norm();
         [
             (jet.re - hess.re).abs(),
-            (jet.parts.g - g).norm(),
+            (jet.parts.g() - g).norm(),
             (jet.hessian() - h).norm(),
             (jet.parts.dq - dq).norm(),
             (jet.parts.ds - ds).abs(),
-            (jet.parts.gs - gs).norm(),
+            (jet.parts.gs() - gs).norm(),
         ]
         .iter()
         .fold(0.0_f64, |m, e| m.max(*e))
@@ -504,7 +847,10 @@ mod tests {
             ] {
                 let jet = f(
                     Jet::time(t),
-                    [Jet::coordinate(q[0], 0, qd[0]), Jet::coordinate(q[1], 1, qd[1])],
+                    [
+                        Jet::coordinate(q[0], 0, qd[0]),
+                        Jet::coordinate(q[1], 1, qd[1]),
+                    ],
                     [Jet::velocity(qd[0], 0), Jet::velocity(qd[1], 1)],
                 );
                 let hess = f(
@@ -535,7 +881,12 @@ mod tests {
                     ],
                 );
                 let e = mismatch(&jet, &hess, &grad, &dir);
-                assert!(e < 1e-13, "{}: relative mismatch {e:e} at {:?}: {jet}", $name, (t, q, qd));
+                assert!(
+                    e < 1e-13,
+                    "{}: relative mismatch {e:e} at {:?}: {jet}",
+                    $name,
+                    (t, q, qd)
+                );
             }
         }};
     }
@@ -576,7 +927,8 @@ mod tests {
             + (v[0] * q[1]).asinh()
             + (v[0] * v[1] + 3.0).acosh()
             + (q[0] * v[1] * 0.2).atanh());
-        agree!("cbrt and the logarithms", |_t, q, v| (q[0] * v[1] + 2.0).cbrt()
+        agree!("cbrt and the logarithms", |_t, q, v| (q[0] * v[1] + 2.0)
+            .cbrt()
             + (v[0] * v[1] + 7.0).log(3.0)
             + (v[0] * v[0] + 1.0).log2()
             + (q[1] * q[1] + 1.0).log10()
@@ -593,10 +945,13 @@ mod tests {
             + (v[1] * v[1] + 1.0).powf(3.0)
             + (q[0] * q[0] + 1.0).powf(0.0)
             + (v[1] * v[1] + 0.5).powf(1.0));
-        agree!("powd, mul_add, scale", |_t, q, v| (v[0] * v[0] + 2.0).powd(q[1])
+        agree!("powd, mul_add, scale", |_t, q, v| (v[0] * v[0] + 2.0)
+            .powd(q[1])
             + v[0].mul_add(v[1], q[0] * q[0])
             + (v[0] * q[1]) * D::from(3.0)
-            + v[1].scale(&D::InnerDual::from_f64(2.5).unwrap_or(D::InnerDual::zero())));
+            + v[1].scale(
+                &D::InnerDual::from_f64(2.5).unwrap_or(D::InnerDual::zero())
+            ));
         agree!("abs, signum", |_t, q, v| (q[0] * v[1]).abs()
             + (v[0] - v[1]).signum() * v[0]);
         agree!("assign and scalar operators", |t, q, v| {
@@ -617,11 +972,18 @@ mod tests {
             e /= v[0] + 3.0;
             c + d + e - 1.0 + v[0] / 2.0 - (q[0] * v[1]) - v[0] - (-v[1])
         });
-        agree!("sum, product, inv, constants", |t, q, v| [v[0], q[1], v[0] * v[1]]
-            .iter()
-            .copied()
-            .sum::<D>()
-            + [v[0] + 1.0, q[1] + 2.0, t + 3.0].iter().copied().product::<D>()
+        agree!("sum, product, inv, constants", |t, q, v| [
+            v[0],
+            q[1],
+            v[0] * v[1]
+        ]
+        .iter()
+        .copied()
+        .sum::<D>()
+            + [v[0] + 1.0, q[1] + 2.0, t + 3.0]
+                .iter()
+                .copied()
+                .product::<D>()
             + (v[0] * v[0] + v[1] + 3.0).inv()
             + D::from_f64(2.0).unwrap_or(D::zero()) * v[1]
             + D::one());
@@ -633,24 +995,28 @@ mod tests {
         let c = Jet::from(2.0);
         let q = Jet::coordinate(0.3, 0, 1.0);
         let v = Jet::velocity(0.5, 1);
-        assert_eq!((c * c + 1.0).parts.order, CONSTANT);
-        assert_eq!((q.sin() * c).parts.order, CONFIGURATION);
-        assert_eq!((v * q.cos() + q).parts.order, AFFINE);
-        assert_eq!((v * v).parts.order, FULL);
-        assert_eq!(v.sqrt().parts.order, FULL);
-        assert_eq!((v / q).parts.order, AFFINE);
-        assert_eq!((q / v).parts.order, FULL);
+        assert_eq!((c * c + 1.0).parts.order(), CONSTANT);
+        assert_eq!((q.sin() * c).parts.order(), CONFIGURATION);
+        assert_eq!((v * q.cos() + q).parts.order(), AFFINE);
+        assert_eq!((v * v).parts.order(), FULL);
+        assert_eq!(v.sqrt().parts.order(), FULL);
+        assert_eq!((v / q).parts.order(), AFFINE);
+        assert_eq!((q / v).parts.order(), FULL);
     }
 
     /// Constants through functions with an infinite derivative there stay constants.
     #[test]
     fn constants_stay_constants_where_the_derivative_is_infinite() {
         let x = Jet::velocity(0.3, 0);
-        for c in [Jet::from(0.0).sqrt(), Jet::from(1.0).acos(), Jet::from(0.0).cbrt()] {
+        for c in [
+            Jet::from(0.0).sqrt(),
+            Jet::from(1.0).acos(),
+            Jet::from(0.0).cbrt(),
+        ] {
             let y = x * c + c;
-            assert_eq!(c.parts.order, CONSTANT);
-            assert!(y.parts.g.iter().all(|g| g.is_finite()), "{y}");
-            assert!(y.parts.h.iter().all(|g| g.is_finite()), "{y}");
+            assert_eq!(c.parts.order(), CONSTANT);
+            assert!(y.parts.g().iter().all(|g| g.is_finite()), "{y}");
+            assert!(y.hessian().iter().all(|g| g.is_finite()), "{y}");
         }
     }
 
@@ -660,9 +1026,14 @@ mod tests {
         let point = (0.2, [0.3, 0.7], [1.1, -0.4]);
         let (t, q, qd) = point;
         let make = |h: f64, g: f64| {
-            let mut jet = Jet::velocity(qd[0], 0) * Jet::velocity(qd[1], 1) * Jet::coordinate(q[0], 0, qd[0]);
-            jet.parts.h[(0, 1)] += h;
-            jet.parts.gs[1] += g;
+            let mut jet =
+                Jet::velocity(qd[0], 0) * Jet::velocity(qd[1], 1) * Jet::coordinate(q[0], 0, qd[0]);
+            if let Some(m) = jet.parts.h.as_mut() {
+                m[(0, 1)] += h;
+            }
+            if let Some(v) = jet.parts.vel.as_mut() {
+                v.gs[1] += g;
+            }
             jet
         };
         let hess = Dual2SVec64::<2>::from_re(qd[0]).derivative(0)

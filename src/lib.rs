@@ -66,8 +66,8 @@ mod error;
 pub mod functions;
 pub mod integrate;
 mod jet;
-mod kinetic_jet;
 pub mod kinematics;
+mod kinetic_jet;
 mod lagrangian;
 pub mod linear;
 pub mod models;
@@ -81,7 +81,9 @@ mod spd;
 pub mod study;
 
 pub use dynamics::{
-    derive_equations_of_motion, derive_equations_of_motion_num_dual, Dynamics, Energy, EquationsOfMotion, PowerBalance};
+    derive_equations_of_motion, derive_equations_of_motion_num_dual, Dynamics, Energy,
+    EquationsOfMotion, PowerBalance,
+};
 pub use error::Error;
 pub use lagrangian::{DualScalar, Lagrangian};
 

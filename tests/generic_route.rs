@@ -23,9 +23,15 @@ use proptest::prelude::*;
 
 /// The largest difference between two vectors relative to the larger of their largest entries.
 fn rel<'a>(a: impl IntoIterator<Item = &'a f64>, b: impl IntoIterator<Item = &'a f64>) -> f64 {
-    let (a, b): (Vec<f64>, Vec<f64>) = (a.into_iter().copied().collect(), b.into_iter().copied().collect());
+    let (a, b): (Vec<f64>, Vec<f64>) = (
+        a.into_iter().copied().collect(),
+        b.into_iter().copied().collect(),
+    );
     let scale = a.iter().chain(&b).fold(0.0_f64, |m, x| m.max(x.abs()));
-    let diff = a.iter().zip(&b).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+    let diff = a
+        .iter()
+        .zip(&b)
+        .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
     if scale == 0.0 {
         diff
     } else {
@@ -209,12 +215,17 @@ proptest! {
 /// `∂²T/∂v² = γ m (1 + γ² v vᵀ/c²)`, and `v = (ṙ, r θ̇)` maps by `diag(1, r)`.
 #[test]
 fn relativistic_mass_matrix_has_its_closed_form() {
-    let particle = Relativistic { m: 2.0, c: 3.0, k: 5.0 };
+    let particle = Relativistic {
+        m: 2.0,
+        c: 3.0,
+        k: 5.0,
+    };
     let (r, rd, thd) = (1.3, 1.1, 0.9);
     let m = particle.mass_matrix(0.0, &vector![r, 0.4], &vector![rd, thd]);
     let v = vector![rd, r * thd];
     let gamma = 1.0 / (1.0 - v.norm_squared() / 9.0).sqrt();
-    let cart = (nalgebra::Matrix2::identity() + v * v.transpose() * (gamma * gamma / 9.0)) * (gamma * 2.0);
+    let cart =
+        (nalgebra::Matrix2::identity() + v * v.transpose() * (gamma * gamma / 9.0)) * (gamma * 2.0);
     let jac = nalgebra::Matrix2::new(1.0, 0.0, 0.0, r);
     let expected = jac.transpose() * cart * jac;
     let e = rel(m.iter(), expected.iter());
@@ -254,13 +265,21 @@ fn routes_agree_on_dual_states() {
                 .chain(e.dissipation_forces.iter())
             {
                 out.push(x.re());
-                out.extend(x.eps.unwrap_generic(nalgebra::Const::<6>, nalgebra::U1).iter());
+                out.extend(
+                    x.eps
+                        .unwrap_generic(nalgebra::Const::<6>, nalgebra::U1)
+                        .iter(),
+                );
             }
             out
         };
         let (pa, pb) = (parts(&a), parts(&b));
         let e = rel(pa.iter(), pb.iter());
-        assert!(e < TOLERANCE, "seeded on {}: {e:e}", if seed_velocities { "q̇" } else { "q" });
+        assert!(
+            e < TOLERANCE,
+            "seeded on {}: {e:e}",
+            if seed_velocities { "q̇" } else { "q" }
+        );
         // The derivatives are there: not all zero.
         assert!(pa.iter().skip(1).any(|x| *x != 0.0));
     }
