@@ -187,6 +187,11 @@ proptest! {
         let v3 = v8.fixed_rows::<3>(0).into_owned();
         let e = routes(&Chain::<3>::new(), t, &q3, &v3);
         prop_assert!(e < TOLERANCE, "3-chain: {e:e}");
+        // The largest N on the jet (above it the default is num-dual's route itself).
+        let q16 = SVector::<f64, 16>::from_fn(|i, _| q[i % 8] * (1.0 - 0.05 * i as f64));
+        let v16 = SVector::<f64, 16>::from_fn(|i, _| v[(i + 3) % 8]);
+        let e = routes(&Chain::<16>::new(), t, &q16, &v16);
+        prop_assert!(e < TOLERANCE, "16-chain: {e:e}");
     }
 }
 
