@@ -67,6 +67,7 @@ pub mod functions;
 pub mod integrate;
 mod jet;
 pub mod kinematics;
+mod kinetic_jet;
 mod lagrangian;
 pub mod linear;
 pub mod models;
@@ -79,7 +80,10 @@ mod spd;
 #[cfg(feature = "parallel")]
 pub mod study;
 
-pub use dynamics::{derive_equations_of_motion, Dynamics, Energy, EquationsOfMotion, PowerBalance};
+pub use dynamics::{
+    derive_equations_of_motion, derive_equations_of_motion_num_dual, Dynamics, Energy,
+    EquationsOfMotion, PowerBalance,
+};
 pub use error::Error;
 pub use lagrangian::{DualScalar, Lagrangian};
 
