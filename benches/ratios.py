@@ -2,14 +2,14 @@
 """CPU time per call of the pile-press functions, and their ratios to the hand-derived closed
 form, over interleaved rounds: the figures of README.md and docs/performance.md, as ranges.
 
-Each function is called `n` times in a process of its own (`examples/jacobian_cost.rs`, the
-bench's state and check) and its CPU time (user + system, from `getrusage` of the child) is
+Each function is called `n` times in a process of its own (`examples/jacobian_cost.rs` or
+`examples/generic_cost.rs`, at the bench's state, after its check against the closed form) and its CPU time (user + system, from `getrusage` of the child) is
 taken; the same process with `n = 0` (start-up, construction, the check against the closed
 form) is subtracted. The rounds are interleaved — round 1 runs every function once, then
 round 2, … — so that a change of the machine's load falls on every function alike, and each
 ratio is formed within a round, then reported as the range over the rounds.
 
-    cargo build --release --example jacobian_cost
+    cargo build --release --example jacobian_cost --example generic_cost
     python3 benches/ratios.py                  # 5 rounds, ~0.4 s of calls per function
     python3 benches/ratios.py --rounds 3 --seconds 1
     python3 benches/ratios.py --callgrind      # also instructions per call (valgrind)
@@ -26,10 +26,11 @@ import statistics
 import subprocess
 import sys
 
-BIN = os.path.join(os.path.dirname(__file__), "..", "target", "release", "examples", "jacobian_cost")
+EXAMPLES = os.path.join(os.path.dirname(__file__), "..", "target", "release", "examples")
 
-# (function of jacobian_cost, what it is). The first is the reference of the first ratio column,
-# the second that of the second.
+# (function, what it is): functions of `examples/jacobian_cost.rs`, or of
+# `examples/generic_cost.rs` where prefixed `generic_cost:`. The first is the reference of the
+# first ratio column, the second that of the second.
 FUNCTIONS = [
     ("closed_form_nalgebra_cholesky", "hand closed form, nalgebra's Cholesky"),
     ("closed_form_crate_solve", "hand closed form, the crate's solve"),
@@ -41,13 +42,20 @@ FUNCTIONS = [
     ("generalized_forces_t35", "PilePress::generalized_forces alone, t = 35 s"),
     ("accelerations_kinematics_energies", "paper's energies, kinematics path"),
     ("accelerations_generic_energies", "paper's energies, generic path (T differentiates the positions)"),
+    ("generic_cost:velocities_new", "paper's energies, generic path, T typed from the speeds (one `KineticJet` pass)"),
+    ("generic_cost:velocities_old", "the same T by num-dual's four passes (the route before)"),
 ]
+
+
+def command(function, n):
+    binary, _, name = function.rpartition(":")
+    return [os.path.join(EXAMPLES, binary or "jacobian_cost"), name, str(n)]
 
 
 def cpu_of(function, n):
     """CPU seconds (user + system) of one `jacobian_cost function n` process."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    subprocess.run([BIN, function, str(n)], check=True)
+    subprocess.run(command(function, n), check=True)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
@@ -60,7 +68,7 @@ def per_call(function, n):
 def instructions(function):
     def collected(n):
         out = subprocess.run(
-            ["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", BIN, function, str(n)],
+            ["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null"] + command(function, n),
             check=True, capture_output=True, text=True,
         ).stderr
         return int(re.search(r"Collected : (\d+)", out).group(1))
@@ -79,8 +87,9 @@ def main():
     ap.add_argument("--callgrind", action="store_true", help="also count instructions per call")
     ap.add_argument("--only", nargs="*", help="a subset of the functions (the two references are always run)")
     args = ap.parse_args()
-    if not os.path.exists(BIN):
-        sys.exit("build it first: cargo build --release --example jacobian_cost")
+    for binary in ("jacobian_cost", "generic_cost"):
+        if not os.path.exists(os.path.join(EXAMPLES, binary)):
+            sys.exit("build them first: cargo build --release --example jacobian_cost --example generic_cost")
     functions = [f for f in FUNCTIONS if not args.only or f[0] in args.only or f is FUNCTIONS[0] or f is FUNCTIONS[1]]
 
     # Calls per run: about `seconds` of CPU each, from a short calibration run.
