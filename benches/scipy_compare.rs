@@ -16,34 +16,21 @@ mod energies;
 mod scipy_case;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use lagrangian::integrate::{Dopri5, Options};
 use lagrangian::models::pile_press::{PilePress, PilePressParams, Scenario};
-use scipy_case::{position_error, Case};
+use scipy_case::{dopri, Case};
 use std::hint::black_box;
 use std::time::Duration;
-
-fn dopri(rtol: f64, atol: f64) -> Dopri5 {
-    Dopri5::new(
-        Options::default()
-            .rtol(rtol)
-            .atol(atol)
-            .max_steps(10_000_000),
-    )
-    .expect("valid options")
-}
 
 fn scipy_compare(c: &mut Criterion) {
     let case = Case::load(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
     let model = PilePress::new(PilePressParams::zyj860b(), Scenario::paper()).expect("defaults");
-    assert_eq!(case.stop_times(), model.stop_times(), "a stale case file");
+    if let Err(e) = case.check_shipped(&model) {
+        panic!("{e}");
+    }
     let (reference, _) = case.run(&model, &dopri(1e-12, 1e-12));
     let solver = dopri(case.rtol, case.atol);
     let (run, stats) = case.run(&model, &solver);
-    let worst = run
-        .iter()
-        .zip(&reference)
-        .map(|(a, b)| position_error(&case.params, a, b))
-        .fold(0.0, f64::max);
+    let worst = case.worst_error(&run, &reference);
     println!(
         "scipy case, Dopri5 rtol = {} atol = {}: {} steps, {} evaluations, worst position error \
          at the sample times {worst:.2e} m; end state [q | q̇] {:?}",

@@ -13,7 +13,6 @@ mod energies;
 #[path = "support/pile_press_scipy_case.rs"]
 mod scipy_case;
 
-use lagrangian::integrate::{Dopri5, Options};
 use lagrangian::models::pile_press::{PilePress, PilePressParams, Scenario};
 use lagrangian::{Dynamics, Lagrangian};
 use nalgebra::{SMatrix, SVector};
@@ -100,6 +99,11 @@ fn case_file_is_the_shipped_scenario() {
     assert_eq!((c.rtol, c.atol), (1e-6, 1e-6));
     assert_eq!(c.stop_times(), m.stop_times());
     assert_eq!(c.stop_times().len(), 6, "{:?}", c.stop_times());
+    // The guard of the bench and of `scipy_rust_time`: accepts this file, refuses another end.
+    assert_eq!(c.check_shipped(&m), Ok(()));
+    let mut stale = case();
+    stale.t_end = 40.0;
+    assert!(stale.check_shipped(&m).is_err());
     // The twin uses the paper's parameters (the closed form's), and the shipped model's default
     // reading of the hook stiffness; α, X₀, H, H₂, H₃ only shift U or rotate the plane.
     assert_eq!(
@@ -255,22 +259,12 @@ fn run_starts_in_static_equilibrium() {
 fn twin_and_shipped_model_run_alike() {
     let c = case();
     let m = press();
-    let solver = Dopri5::new(
-        Options::default()
-            .rtol(1e-9)
-            .atol(1e-9)
-            .max_steps(10_000_000),
-    )
-    .unwrap();
+    let solver = scipy_case::dopri(1e-9, 1e-9);
     let (xs, stats) = c.run(&m, &solver);
     let (ys, _) = c.run(&c.model(), &solver);
     assert_eq!(xs.len(), c.sample_times().len());
     assert!(stats.accepted > 10_000, "{stats:?}");
-    let worst = xs
-        .iter()
-        .zip(&ys)
-        .map(|(a, b)| scipy_case::position_error(&c.params, a, b))
-        .fold(0.0, f64::max);
+    let worst = c.worst_error(&xs, &ys);
     println!("shipped model against the twin at 1e-9: {worst:e} m");
     assert!(worst < 1e-10, "{worst:e} m");
     // The shipped scenario's closed-loop drives hold their speeds: the pile lifted by about

@@ -19,10 +19,9 @@ mod energies;
 #[path = "../../tests/support/pile_press_scipy_case.rs"]
 mod scipy_case;
 
-use lagrangian::integrate::{Dopri5, Options, SecondOrder};
 use lagrangian::models::pile_press::{PilePress, PilePressParams, Scenario};
 use nalgebra::SMatrix;
-use scipy_case::{position_error, Case};
+use scipy_case::{dopri, Case};
 use serde_json::json;
 use std::hint::black_box;
 
@@ -36,16 +35,6 @@ fn process_time() -> f64 {
     let rc = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
     assert_eq!(rc, 0, "clock_gettime(CLOCK_PROCESS_CPUTIME_ID) failed");
     ts.tv_sec as f64 + 1e-9 * ts.tv_nsec as f64
-}
-
-fn dopri(rtol: f64, atol: f64) -> Dopri5 {
-    Dopri5::new(
-        Options::default()
-            .rtol(rtol)
-            .atol(atol)
-            .max_steps(10_000_000),
-    )
-    .expect("valid options")
 }
 
 fn samples(times: &[f64], xs: &[SMatrix<f64, 6, 2>]) -> serde_json::Value {
@@ -82,16 +71,8 @@ fn main() {
     let model = PilePress::new(PilePressParams::zyj860b(), Scenario::paper()).expect("defaults");
     // The file is the shipped scenario (the test checks every number); refuse a stale one here
     // too, where it would go unnoticed.
-    let (q0, qd0) = model.static_equilibrium();
-    if case.stop_times() != model.stop_times()
-        || case.x0 != SecondOrder::<PilePress, 6>::state(&q0, &qd0)
-        || case.t_end != model.scenario().t_end
-    {
-        eprintln!(
-            "{} is not the shipped scenario (stop times, start or end differ): regenerate it \
-             (tests/pile_press_scipy_case.rs)",
-            scipy_case::CASE_FILE
-        );
+    if let Err(e) = case.check_shipped(&model) {
+        eprintln!("{e}");
         std::process::exit(1);
     }
     let times = case.sample_times();
@@ -104,11 +85,7 @@ fn main() {
         black_box(case.run(&model, black_box(&solver)));
         cpu.push(process_time() - c0);
     }
-    let worst = run
-        .iter()
-        .zip(&reference)
-        .map(|(a, b)| position_error(&case.params, a, b))
-        .fold(0.0, f64::max);
+    let worst = case.worst_error(&run, &reference);
     println!(
         "reference Dopri5 rtol = atol = 1e-12: {} steps, {} evaluations",
         ref_stats.accepted, ref_stats.rhs_evals

@@ -12,9 +12,10 @@
 
 use super::closed_form::Params;
 use super::energies::PaperKinematics;
-use lagrangian::integrate::{Problem, SecondOrder, Solver, Stats};
+use lagrangian::integrate::{Dopri5, Options, Problem, SecondOrder, Solver, Stats};
 use lagrangian::kinematics::{self, Kinematics};
 use lagrangian::models::drives::Profile;
+use lagrangian::models::pile_press::PilePress;
 use lagrangian::{DualScalar, EquationsOfMotion, Lagrangian};
 use nalgebra::{SMatrix, SVector};
 use serde_json::Value;
@@ -287,6 +288,43 @@ impl Case {
             .solve(&SecondOrder::new(model), &self.problem())
             .expect("the case runs");
         (sol.x, sol.stats)
+    }
+}
+
+/// Dopri5 at the given tolerances, with room for the 1e-12 reference run's steps.
+pub fn dopri(rtol: f64, atol: f64) -> Dopri5 {
+    Dopri5::new(
+        Options::default()
+            .rtol(rtol)
+            .atol(atol)
+            .max_steps(10_000_000),
+    )
+    .expect("valid options")
+}
+
+impl Case {
+    /// Whether the file is still the shipped scenario where a stale one would go unnoticed in
+    /// the Rust side's figures: its stop times, start and end (the test checks every number).
+    pub fn check_shipped(&self, model: &PilePress) -> Result<(), String> {
+        let (q0, qd0) = model.static_equilibrium();
+        if self.stop_times() != model.stop_times()
+            || self.x0 != SecondOrder::<PilePress, 6>::state(&q0, &qd0)
+            || self.t_end != model.scenario().t_end
+        {
+            return Err(format!(
+                "{CASE_FILE} is not the shipped scenario (stop times, start or end differ): \
+                 regenerate it (tests/pile_press_scipy_case.rs)"
+            ));
+        }
+        Ok(())
+    }
+
+    /// The worst [`position_error`] of a run against a reference, over the sample times.
+    pub fn worst_error(&self, run: &[SMatrix<f64, 6, 2>], reference: &[SMatrix<f64, 6, 2>]) -> f64 {
+        run.iter()
+            .zip(reference)
+            .map(|(a, b)| position_error(&self.params, a, b))
+            .fold(0.0, f64::max)
     }
 }
 
