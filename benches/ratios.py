@@ -15,7 +15,10 @@ ratio is formed within a round, then reported as the range over the rounds.
     python3 benches/ratios.py --callgrind      # also instructions per call (valgrind)
 
 Instructions (`--callgrind`) do not depend on the load: `(total(n=1000) − total(n=0))/1000`
-from callgrind's "Collected" line, the same for every run of the same build.
+from callgrind's "Collected" line, the same to within about 1 % for every run of the same
+build (the start-up subtracted is not quite the same in every process). Each count is
+divided by the closed form's counted in the same binary: the closed form's own count moves with
+its inlining into the harness (1 136 in `generic_cost`, 1 291–1 324 in `jacobian_cost`).
 """
 
 import argparse
@@ -111,10 +114,15 @@ def main():
     print()
     head = "| function | what | CPU time per call [ns] (median; range) | / hand closed form, nalgebra Cholesky | / hand closed form, crate solve |"
     if args.callgrind:
-        head += " instructions per call | / closed form (nalgebra), instructions |"
+        head += " instructions per call | / closed form (nalgebra, same binary), instructions |"
     print(head)
     print("|" + "---|" * (head.count("|") - 1))
-    instr = {name: instructions(name) for name, _ in functions} if args.callgrind else {}
+    # An instruction count of a small function moves with how it is inlined into its harness, so
+    # each one is divided by the closed form counted in the same binary.
+    same_binary_reference = {name: ("generic_cost:closed_form" if name.startswith("generic_cost:") else ref1)
+                             for name, _ in functions}
+    counted = {name for name, _ in functions} | set(same_binary_reference.values())
+    instr = {name: instructions(name) for name in counted} if args.callgrind else {}
     for name, what in functions:
         ns = [x * 1e9 for x in times[name]]
         r1 = [a / b for a, b in zip(times[name], times[ref1])]
@@ -122,7 +130,7 @@ def main():
         row = (f"| `{name}` | {what} | {statistics.median(ns):.0f} ({span(ns, '{:.0f}')}) "
                f"| {span(r1, '{:.2f}')}× | {span(r2, '{:.2f}')}× |")
         if args.callgrind:
-            row += f" {instr[name]:.0f} | {instr[name] / instr[ref1]:.2f}× |"
+            row += f" {instr[name]:.0f} | {instr[name] / instr[same_binary_reference[name]]:.2f}× |"
         print(row)
 
 

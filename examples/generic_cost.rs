@@ -26,9 +26,12 @@
 
 #[path = "../tests/support/pile_press_closed_form.rs"]
 mod closed_form;
+#[path = "support/cost.rs"]
+mod cost;
 #[path = "../tests/support/pile_press_energies.rs"]
 mod energies;
 
+use cost::repeat;
 use energies::{PaperEnergies, PaperVelocities};
 use lagrangian::{derive_equations_of_motion_num_dual, DualScalar, Dynamics, Error, Lagrangian};
 use nalgebra::{vector, SVector};
@@ -111,16 +114,13 @@ fn chain<const N: usize>(new: bool, count: u64) -> Result<f64, Error> {
         old(&Chain::<N>, &q, &qd)?,
     );
     check(&a, &b)?;
-    let mut sink = 0.0;
-    for _ in 0..count {
-        let (q, qd) = (black_box(&q), black_box(&qd));
-        sink += if new {
-            Chain::<N>.accelerations(0.0, q, qd)?[0]
-        } else {
-            old(&Chain::<N>, q, qd)?[0]
-        };
+    if new {
+        repeat(count, &q, &qd, |q, qd| {
+            Ok(Chain::<N>.accelerations(0.0, q, qd)?[0])
+        })
+    } else {
+        repeat(count, &q, &qd, |q, qd| Ok(old(&Chain::<N>, q, qd)?[0]))
     }
-    Ok(sink)
 }
 
 fn check<const N: usize>(a: &SVector<f64, N>, b: &SVector<f64, N>) -> Result<(), Error> {
@@ -181,16 +181,18 @@ fn pile_press(name: &str, count: u64) -> Result<f64, Error> {
     ] {
         check(&got, &reference)?;
     }
-    let mut sink = 0.0;
-    for _ in 0..count {
-        let (q, qd) = (black_box(&q), black_box(&qd));
-        sink += match name {
-            "closed_form" => closed_form::accelerations(&p, q, qd, &zero).map_or(0.0, |a| a[0]),
-            "velocities_new" => typed.accelerations(0.0, q, qd)?[0],
-            "velocities_old" => old(&typed, q, qd)?[0],
-            "positions_new" => positions.accelerations(0.0, q, qd)?[0],
-            _ => old(&positions, q, qd)?[0],
-        };
+    // The function is chosen once, outside the loop (`support/cost.rs`).
+    match name {
+        "closed_form" => repeat(count, &q, &qd, |q, qd| {
+            Ok(closed_form::accelerations(&p, q, qd, &zero).map_or(0.0, |a| a[0]))
+        }),
+        "velocities_new" => repeat(count, &q, &qd, |q, qd| {
+            Ok(typed.accelerations(0.0, q, qd)?[0])
+        }),
+        "velocities_old" => repeat(count, &q, &qd, |q, qd| Ok(old(&typed, q, qd)?[0])),
+        "positions_new" => repeat(count, &q, &qd, |q, qd| {
+            Ok(positions.accelerations(0.0, q, qd)?[0])
+        }),
+        _ => repeat(count, &q, &qd, |q, qd| Ok(old(&positions, q, qd)?[0])),
     }
-    Ok(sink)
 }

@@ -24,9 +24,12 @@
 
 #[path = "../tests/support/pile_press_closed_form.rs"]
 mod closed_form;
+#[path = "support/cost.rs"]
+mod cost;
 #[path = "../tests/support/pile_press_energies.rs"]
 mod energies;
 
+use cost::repeat;
 use energies::{PaperEnergies, PaperKinematics};
 use lagrangian::linear;
 use lagrangian::models::pile_press::{PilePress, PilePressParams, Scenario};
@@ -157,19 +160,4 @@ fn run(name: &str, count: u64) -> Result<(), Error> {
     }?;
     black_box(sink);
     Ok(())
-}
-
-/// Calls `f` `count` times at the state, its arguments hidden from the optimiser, and sums a
-/// component of its results so that no call can be dropped.
-fn repeat(
-    count: u64,
-    q: &SVector<f64, 6>,
-    qd: &SVector<f64, 6>,
-    f: impl Fn(&SVector<f64, 6>, &SVector<f64, 6>) -> Result<f64, Error>,
-) -> Result<f64, Error> {
-    let mut sink = 0.0;
-    for _ in 0..count {
-        sink += f(black_box(q), black_box(qd))?;
-    }
-    Ok(sink)
 }

@@ -411,7 +411,7 @@ pub(crate) fn kinetic_terms<L: Lagrangian<N> + ?Sized, S: DualScalar, const N: u
 /// The largest `N` for which [`derive_equations_of_motion`] takes the [`KineticJet`] pass; above
 /// it, num-dual's passes. Every value of either carries storage for an N × N Hessian (8 KiB at
 /// N = 32), and the jet's values, which carry more parts, are copied more often: on the N-chain
-/// the jet costs 0.47× num-dual's instructions at N = 4 and 0.72× at N = 16, but 1.37× at N = 32
+/// the jet costs 0.46× num-dual's instructions at N = 4 and 0.72× at N = 16, but 1.37× at N = 32
 /// (`examples/generic_cost.rs`, `docs/performance.md`). A constant, so the test costs nothing.
 const KINETIC_JET_MAX_N: usize = 16;
 
