@@ -357,22 +357,76 @@ fn mass_matrix_and_momenta<L: Lagrangian<N> + ?Sized, S: DualScalar, const N: us
     ((m + m.transpose()) * S::from(0.5), p, tk.re)
 }
 
-/// `∂T/∂q` and `∂U/∂q` from one first-order pass over q, and the value of `U`.
-fn lagrangian_gradient<L: Lagrangian<N> + ?Sized, S: DualScalar, const N: usize>(
+/// `∂T/∂q` from one first-order pass over q.
+fn kinetic_gradient<L: Lagrangian<N> + ?Sized, S: DualScalar, const N: usize>(
     l: &L,
     t: S,
     q: &SVector<S, N>,
     qd: &SVector<S, N>,
-) -> (SVector<S, N>, SVector<S, N>, S) {
+) -> SVector<S, N> {
     let tt = GradOf::<S, N>::from_re(t);
     let qs = SVector::<GradOf<S, N>, N>::from_fn(|i, _| GradOf::from_re(q[i]).derivative(i));
     let qds = qd.map(GradOf::<S, N>::from_re);
-    let dt = l
-        .kinetic_energy(tt, &qs, &qds)
+    l.kinetic_energy(tt, &qs, &qds)
         .eps
-        .unwrap_generic(Const::<N>, U1);
-    let u = l.potential_energy(tt, &qs);
-    (dt, u.eps.unwrap_generic(Const::<N>, U1), u.re)
+        .unwrap_generic(Const::<N>, U1)
+}
+
+/// What [`kinetic_terms`] yields, by num-dual's passes: `M` and `T` from the `Dual2SVec` pass,
+/// the convective terms from the nested `DualSVec<Dual64>` one, `∂T/∂q` from a `DualSVec` over
+/// `q`.
+fn kinetic_terms_num_dual<L: Lagrangian<N> + ?Sized, S: DualScalar, const N: usize>(
+    l: &L,
+    t: S,
+    q: &SVector<S, N>,
+    qd: &SVector<S, N>,
+) -> KineticTerms<S, N> {
+    let (mass_matrix, _, value) = mass_matrix_and_momenta(l, t, q, qd);
+    let (_, _, _, convective) = momentum_along(l, t, q, qd, &SVector::zeros());
+    KineticTerms {
+        value,
+        wrt_q: kinetic_gradient(l, t, q, qd),
+        mass_matrix,
+        convective,
+    }
+}
+
+/// The kinetic terms by the default route: the [`KineticJet`] pass up to
+/// [`KINETIC_JET_MAX_N`] coordinates, num-dual's passes above.
+fn kinetic_terms_default<L: Lagrangian<N> + ?Sized, S: DualScalar, const N: usize>(
+    l: &L,
+    t: S,
+    q: &SVector<S, N>,
+    qd: &SVector<S, N>,
+) -> KineticTerms<S, N> {
+    if N > KINETIC_JET_MAX_N {
+        kinetic_terms_num_dual(l, t, q, qd)
+    } else {
+        kinetic_terms(l, t, q, qd)
+    }
+}
+
+/// Lagrange's equations from the kinetic terms of either route and the gradient passes over
+/// `U` and `Φ`.
+fn assemble<L: Lagrangian<N> + ?Sized, S: DualScalar, const N: usize>(
+    model: &L,
+    t: S,
+    q: &SVector<S, N>,
+    qd: &SVector<S, N>,
+    kinetic: KineticTerms<S, N>,
+) -> EquationsOfMotion<N, S> {
+    let (potential_gradient, potential_energy) = potential_gradient_of(model, t, q);
+    let (dissipation_forces, dissipation) = dissipation_gradient(model, t, q, qd);
+    EquationsOfMotion {
+        mass_matrix: kinetic.mass_matrix,
+        velocity_terms: kinetic.convective - kinetic.wrt_q,
+        dissipation_forces,
+        potential_gradient,
+        generalized_forces: model.generalized_forces(t, q, qd),
+        kinetic_energy: kinetic.value,
+        potential_energy,
+        dissipation,
+    }
 }
 
 /// `∂Φ/∂q̇` from one first-order pass over q̇, and the value of `Φ`.
@@ -466,22 +520,7 @@ pub fn derive_equations_of_motion<L: Lagrangian<N> + ?Sized, S: DualScalar, cons
     q: &SVector<S, N>,
     qd: &SVector<S, N>,
 ) -> EquationsOfMotion<N, S> {
-    if N > KINETIC_JET_MAX_N {
-        return derive_equations_of_motion_num_dual(model, t, q, qd);
-    }
-    let kinetic = kinetic_terms(model, t, q, qd);
-    let (du_dq, potential_energy) = potential_gradient_of(model, t, q);
-    let (dissipation_forces, dissipation) = dissipation_gradient(model, t, q, qd);
-    EquationsOfMotion {
-        mass_matrix: kinetic.mass_matrix,
-        velocity_terms: kinetic.convective - kinetic.wrt_q,
-        dissipation_forces,
-        potential_gradient: du_dq,
-        generalized_forces: model.generalized_forces(t, q, qd),
-        kinetic_energy: kinetic.value,
-        potential_energy,
-        dissipation,
-    }
+    assemble(model, t, q, qd, kinetic_terms_default(model, t, q, qd))
 }
 
 /// The same terms as [`derive_equations_of_motion`] from num-dual's types alone, by the route
@@ -522,20 +561,7 @@ pub fn derive_equations_of_motion_num_dual<
     q: &SVector<S, N>,
     qd: &SVector<S, N>,
 ) -> EquationsOfMotion<N, S> {
-    let (mass_matrix, _, kinetic_energy) = mass_matrix_and_momenta(model, t, q, qd);
-    let (_, _, _, convective) = momentum_along(model, t, q, qd, &SVector::zeros());
-    let (dt_dq, du_dq, potential_energy) = lagrangian_gradient(model, t, q, qd);
-    let (dissipation_forces, dissipation) = dissipation_gradient(model, t, q, qd);
-    EquationsOfMotion {
-        mass_matrix,
-        velocity_terms: convective - dt_dq,
-        dissipation_forces,
-        potential_gradient: du_dq,
-        generalized_forces: model.generalized_forces(t, q, qd),
-        kinetic_energy,
-        potential_energy,
-        dissipation,
-    }
+    assemble(model, t, q, qd, kinetic_terms_num_dual(model, t, q, qd))
 }
 
 /// `∂U/∂q` from one first-order pass over q, and the value of `U`.
@@ -584,6 +610,7 @@ fn check_finite<const N: usize>(
 
 impl<L: Lagrangian<N> + ?Sized, const N: usize> Dynamics<N> for L {
     fn mass_matrix(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SMatrix<f64, N, N> {
+        // Above the jet's size only the pass that carries M, not all of num-dual's route.
         if N > KINETIC_JET_MAX_N {
             return mass_matrix_and_momenta(self, t, q, qd).0;
         }
@@ -595,9 +622,10 @@ impl<L: Lagrangian<N> + ?Sized, const N: usize> Dynamics<N> for L {
     }
 
     fn velocity_terms(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
+        // Above the jet's size the two passes that carry h, without the one for M.
         if N > KINETIC_JET_MAX_N {
             let (_, _, _, convective) = momentum_along(self, t, q, qd, &SVector::zeros());
-            return convective - lagrangian_gradient(self, t, q, qd).0;
+            return convective - kinetic_gradient(self, t, q, qd);
         }
         let kinetic = kinetic_terms(self, t, q, qd);
         kinetic.convective - kinetic.wrt_q

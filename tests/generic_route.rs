@@ -302,3 +302,43 @@ fn the_comparison_sees_a_small_difference() {
     let b = derive_equations_of_motion_num_dual(&PaperVelocities(other), 0.0, &q, &qd);
     assert!(worst(&a, &b) > 1e-11);
 }
+
+/// Above the jet's size (N > 16) the default route, `Dynamics::mass_matrix` and
+/// `Dynamics::velocity_terms` take their own branches: a 20-link chain against its closed form,
+/// `M_ij = μ_ij l_i l_j cos(q_i − q_j)`, `h_i = Σ_j μ_ij l_i l_j sin(q_i − q_j) q̇_j²` and
+/// `∂U/∂q_i = g l_i sin q_i Σ_{k≥i} m_k`, with `μ_ij = Σ_{k≥max(i,j)} m_k`.
+#[test]
+fn a_chain_above_the_jet_size_has_its_closed_form() {
+    const N: usize = 20;
+    let chain = Chain::<N>::new();
+    let q = SVector::<f64, N>::from_fn(|i, _| 0.7 * (1.3 * i as f64).sin());
+    let qd = SVector::<f64, N>::from_fn(|i, _| 1.5 * (0.9 * i as f64 + 0.4).cos());
+    let mu = |i: usize, j: usize| chain.m[i.max(j)..].iter().sum::<f64>();
+    let m = nalgebra::SMatrix::<f64, N, N>::from_fn(|i, j| {
+        mu(i, j) * chain.l[i] * chain.l[j] * (q[i] - q[j]).cos()
+    });
+    let h = SVector::<f64, N>::from_fn(|i, _| {
+        (0..N)
+            .map(|j| mu(i, j) * chain.l[i] * chain.l[j] * (q[i] - q[j]).sin() * qd[j] * qd[j])
+            .sum()
+    });
+    let du = SVector::<f64, N>::from_fn(|i, _| 9.81 * chain.l[i] * q[i].sin() * mu(i, i));
+    let eom = derive_equations_of_motion(&chain, 0.0, &q, &qd);
+    for (what, e) in [
+        ("M", rel(eom.mass_matrix.iter(), m.iter())),
+        ("h", rel(eom.velocity_terms.iter(), h.iter())),
+        ("∂U/∂q", rel(eom.potential_gradient.iter(), du.iter())),
+        (
+            "Dynamics::mass_matrix",
+            rel(chain.mass_matrix(0.0, &q, &qd).iter(), m.iter()),
+        ),
+        (
+            "Dynamics::velocity_terms",
+            rel(chain.velocity_terms(0.0, &q, &qd).iter(), h.iter()),
+        ),
+    ] {
+        assert!(e < 1e-13, "{what}: {e:e}");
+    }
+    let t = 0.5 * (qd.transpose() * m * qd)[0];
+    assert!((eom.kinetic_energy - t).abs() < 1e-13 * t, "T");
+}
