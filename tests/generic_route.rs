@@ -1,9 +1,10 @@
 //! The generic path's default route (`derive_equations_of_motion`: one `KineticJet` pass over T)
-//! against num-dual's four passes (`derive_equations_of_motion_num_dual`) at random states, term
-//! by term: the pile press with T from the positions and with the speeds typed by hand, pendulum
-//! chains, and kinetic energies that are not quadratic in q̇ (a relativistic particle; a T with
-//! q̇³ terms and an explicit time), with `f64` states and with dual-number states as the
-//! linearisation uses them.
+//! against num-dual's three passes over T (`derive_equations_of_motion_num_dual`) at random
+//! states, term by term: the pile press with T from the positions and with the speeds typed by
+//! hand, pendulum chains, and kinetic energies that are not quadratic in q̇ (a relativistic
+//! particle; a T with q̇³ terms and an explicit time), with `f64` states and with dual-number
+//! states as the linearisation uses them; and a 20-link chain (above the jet's size) against its
+//! closed form.
 
 #[path = "support/pile_press_closed_form.rs"]
 mod closed_form;
@@ -21,22 +22,41 @@ use lagrangian::{
 use nalgebra::{vector, SVector};
 use proptest::prelude::*;
 
-/// The largest difference between two vectors relative to the larger of their largest entries.
+/// The largest difference between two vectors, entry by entry, relative to the larger of the
+/// two entries; an entry below a billionth of the vectors' largest (a result of cancellation) is
+/// judged against that billionth instead of its own size.
 fn rel<'a>(a: impl IntoIterator<Item = &'a f64>, b: impl IntoIterator<Item = &'a f64>) -> f64 {
     let (a, b): (Vec<f64>, Vec<f64>) = (
         a.into_iter().copied().collect(),
         b.into_iter().copied().collect(),
     );
+    assert_eq!(a.len(), b.len());
     let scale = a.iter().chain(&b).fold(0.0_f64, |m, x| m.max(x.abs()));
-    let diff = a
+    let floor = 1e-9 * scale;
+    a.iter().zip(&b).fold(0.0_f64, |m, (x, y)| {
+        let size = x.abs().max(y.abs()).max(floor);
+        if size == 0.0 {
+            m
+        } else {
+            m.max((x - y).abs() / size)
+        }
+    })
+}
+
+/// The largest absolute entry.
+fn largest(a: &[f64]) -> f64 {
+    a.iter().fold(0.0_f64, |m, x| m.max(x.abs()))
+}
+
+/// The largest difference between an exact derivative and its difference quotient, relative to
+/// the larger of the derivative's largest entry and `floor`.
+fn rel_fd(exact: &[f64], quotient: &[f64], floor: f64) -> f64 {
+    assert_eq!(exact.len(), quotient.len());
+    let diff = exact
         .iter()
-        .zip(&b)
+        .zip(quotient)
         .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
-    if scale == 0.0 {
-        diff
-    } else {
-        diff / scale
-    }
+    diff / largest(exact).max(floor)
 }
 
 /// The largest relative difference over every term and energy of two sets of equations.
@@ -237,8 +257,32 @@ fn relativistic_mass_matrix_has_its_closed_form() {
     assert!(e < 1e-14, "M {m} against {expected}: {e:e}");
 }
 
+/// The value and the derivative parts of each term, one group per term and per part (the
+/// value, then `∂/∂xₖ` for k = 0…5), so that each group is judged on its own scale.
+fn groups(e: &EquationsOfMotion<6, DualSVec64<6>>) -> Vec<Vec<f64>> {
+    let terms: [Vec<DualSVec64<6>>; 4] = [
+        e.mass_matrix.iter().copied().collect(),
+        e.velocity_terms.iter().copied().collect(),
+        e.potential_gradient.iter().copied().collect(),
+        e.dissipation_forces.iter().copied().collect(),
+    ];
+    let mut out = Vec::new();
+    for term in &terms {
+        out.push(term.iter().map(|x| x.re()).collect());
+        for k in 0..6 {
+            out.push(
+                term.iter()
+                    .map(|x| x.eps.unwrap_generic(nalgebra::Const::<6>, nalgebra::U1)[k])
+                    .collect(),
+            );
+        }
+    }
+    out
+}
+
 /// The two routes with the state a dual number (as `linear` differentiates the terms): the
-/// derivatives of every term agree too.
+/// value and every derivative part of every term agree, group by group, and the derivatives of
+/// `M` and `h` agree with central differences of the `f64` route.
 #[test]
 fn routes_agree_on_dual_states() {
     let p = closed_form::Params::zyj860b();
@@ -246,6 +290,7 @@ fn routes_agree_on_dual_states() {
     let q0 = vector![12.0, 0.02, 0.04, -0.03, 40.0, 0.08];
     let qd0 = vector![50.0, 0.09, 0.1, -0.05, 51.0, 0.1];
     for seed_velocities in [false, true] {
+        let wrt = if seed_velocities { "q̇" } else { "q" };
         let lift = |x: &SVector<f64, 6>, seeded: bool| {
             SVector::<DualSVec64<6>, 6>::from_fn(|i, _| {
                 let d = DualSVec64::<6>::from_re(x[i]);
@@ -258,39 +303,64 @@ fn routes_agree_on_dual_states() {
         };
         let (q, qd) = (lift(&q0, !seed_velocities), lift(&qd0, seed_velocities));
         let t = DualSVec64::<6>::from_re(0.0);
-        let a = derive_equations_of_motion(&model, t, &q, &qd);
-        let b = derive_equations_of_motion_num_dual(&model, t, &q, &qd);
-        let parts = |e: &EquationsOfMotion<6, DualSVec64<6>>| -> Vec<f64> {
-            let mut out = Vec::new();
-            for x in e
-                .mass_matrix
-                .iter()
-                .chain(e.velocity_terms.iter())
-                .chain(e.potential_gradient.iter())
-                .chain(e.dissipation_forces.iter())
-            {
-                out.push(x.re());
-                out.extend(
-                    x.eps
-                        .unwrap_generic(nalgebra::Const::<6>, nalgebra::U1)
-                        .iter(),
-                );
-            }
-            out
-        };
-        let (pa, pb) = (parts(&a), parts(&b));
-        let e = rel(pa.iter(), pb.iter());
-        assert!(
-            e < TOLERANCE,
-            "seeded on {}: {e:e}",
-            if seed_velocities { "q̇" } else { "q" }
+        let (ga, gb) = (
+            groups(&derive_equations_of_motion(&model, t, &q, &qd)),
+            groups(&derive_equations_of_motion_num_dual(&model, t, &q, &qd)),
         );
-        // The derivatives are there: not all zero.
-        assert!(pa.iter().skip(1).any(|x| *x != 0.0));
+        for (g, (a, b)) in ga.iter().zip(&gb).enumerate() {
+            let e = rel(a, b);
+            assert!(e < TOLERANCE, "seeded on {wrt}, group {g}: {e:e}");
+        }
+        // Independent of both routes' dual arithmetic: ∂M/∂xₖ and ∂h/∂xₖ against central
+        // differences of the f64 route (step 1e-4 of the coordinate's size: truncation
+        // O(h²) ≈ 1e-8 relative, rounding ε·|term|/h).
+        for k in 0..6 {
+            let x0 = if seed_velocities { qd0[k] } else { q0[k] };
+            let x_size = x0.abs().max(1e-2);
+            let h = 1e-4 * x_size;
+            let at = |dx: f64| {
+                let (mut q, mut qd) = (q0, qd0);
+                if seed_velocities {
+                    qd[k] += dx;
+                } else {
+                    q[k] += dx;
+                }
+                derive_equations_of_motion(&model, 0.0, &q, &qd)
+            };
+            let (plus, minus) = (at(h), at(-h));
+            let dm: Vec<f64> = (plus.mass_matrix - minus.mass_matrix)
+                .iter()
+                .map(|x| x / (2.0 * h))
+                .collect();
+            let dh: Vec<f64> = (plus.velocity_terms - minus.velocity_terms)
+                .iter()
+                .map(|x| x / (2.0 * h))
+                .collect();
+            // A difference quotient's rounding is about ε·|term|/h = 2e-12·|term|/|x|, so it is
+            // judged against the larger of the derivative's largest entry and 1e-3·|term|/|x| (a
+            // term that does not depend on x, as M on the slewing angle, has only rounding there).
+            let (em, eh) = (
+                rel_fd(&ga[1 + k], &dm, 1e-3 * largest(&ga[0]) / x_size),
+                rel_fd(&ga[7 + 1 + k], &dh, 1e-3 * largest(&ga[7]) / x_size),
+            );
+            assert!(em < 1e-6, "∂M/∂{wrt}{}: {em:e}", k + 1);
+            assert!(eh < 1e-6, "∂h/∂{wrt}{}: {eh:e}", k + 1);
+        }
+        // The derivatives are there: h depends on the sway rates and the slewing rate
+        // (Coriolis and centrifugal terms), M on the sway angles.
+        let nonzero = |g: &Vec<f64>| g.iter().any(|x| *x != 0.0);
+        if seed_velocities {
+            for k in [2, 3, 5] {
+                assert!(nonzero(&ga[7 + 1 + k]), "∂h/∂q̇{} all zero", k + 1);
+            }
+        } else {
+            assert!(nonzero(&ga[1 + 2]), "∂M/∂q₃ all zero");
+        }
     }
 }
 
-/// The comparison can fail: a model whose mass differs by one part in 10¹⁰ is seen.
+/// The comparison can fail: a model whose pile mass, or whose smallest inertia, differs by one
+/// part in 10¹⁰ is seen.
 #[test]
 fn the_comparison_sees_a_small_difference() {
     let p = closed_form::Params::zyj860b();
@@ -301,6 +371,12 @@ fn the_comparison_sees_a_small_difference() {
     let a = derive_equations_of_motion(&PaperVelocities(p), 0.0, &q, &qd);
     let b = derive_equations_of_motion_num_dual(&PaperVelocities(other), 0.0, &q, &qd);
     assert!(worst(&a, &b) > 1e-11);
+    // And in the smallest entry of M: the hoist drum's inertia θ₁ (M₁₁ = θ₁ = 0.051 beside
+    // entries of 10⁵), by one part in 10¹⁰.
+    let mut small = p;
+    small.theta1 *= 1.0 + 1e-10;
+    let c = derive_equations_of_motion_num_dual(&PaperVelocities(small), 0.0, &q, &qd);
+    assert!(worst(&a, &c) > 1e-11);
 }
 
 /// Above the jet's size (N > 16) the default route, `Dynamics::mass_matrix` and
