@@ -45,7 +45,7 @@ fn pile_press(c: &mut Criterion) {
         b.iter(|| generic.accelerations(0.0, black_box(&q), black_box(&qd)))
     });
     // T typed from the speeds by hand, as a user of the generic path writes it (issue 18,
-    // item 3): the default route (one `KineticJet` pass over T), and num-dual's four passes.
+    // item 3): the default route (one `KineticJet` pass over T), and num-dual's three passes over T.
     g.bench_function("generic_velocities_ad", |b| {
         b.iter(|| typed.accelerations(0.0, black_box(&q), black_box(&qd)))
     });

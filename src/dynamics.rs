@@ -469,7 +469,8 @@ pub(crate) fn kinetic_terms<L: Lagrangian<N> + ?Sized, S: DualScalar, const N: u
 /// (`examples/generic_cost.rs`, `docs/performance.md`). A constant, so the test costs nothing.
 const KINETIC_JET_MAX_N: usize = 16;
 
-/// What one [`KineticJet`] pass of `T` yields.
+/// The kinetic terms of Lagrange's equations, by either route: one [`KineticJet`] pass of `T`
+/// ([`kinetic_terms`]) or num-dual's three ([`kinetic_terms_num_dual`]).
 pub(crate) struct KineticTerms<S: DualScalar, const N: usize> {
     /// `T`.
     pub value: S,
@@ -525,9 +526,10 @@ pub fn derive_equations_of_motion<L: Lagrangian<N> + ?Sized, S: DualScalar, cons
 
 /// The same terms as [`derive_equations_of_motion`] from num-dual's types alone, by the route
 /// that was the default before the crate's `KineticJet`: `T` with a `Dual2SVec` over `q̇` for
-/// `M`, with a nested `DualSVec<Dual64>` for the velocity terms, and `T`, `U`, `Φ` with
-/// first-order `DualSVec`s for the gradients — four passes, each evaluating `T`'s functions of
-/// `q` again, the first carrying an N × N Hessian through every operation. It is slower
+/// `M`, with a nested `DualSVec<Dual64>` for the velocity terms and with a first-order
+/// `DualSVec` over `q` for `∂T/∂q` — three passes over `T`, each evaluating its functions of `q`
+/// again, the first carrying an N × N Hessian through every operation — and `U` and `Φ` with
+/// first-order `DualSVec`s as on the default route. It is slower
 /// (`docs/performance.md`) and kept as an independent reference: the tests compare the two
 /// routes term by term, and an override of [`Lagrangian::equations_of_motion`] can be checked
 /// against both.
