@@ -1,5 +1,5 @@
 //! Runs `accelerations` of the generic AD path a given number of times, by the default route
-//! (`derive_equations_of_motion`, one `KineticJet` pass over T) or by num-dual's four passes
+//! (`derive_equations_of_motion`, one `KineticJet` pass over T) or by num-dual's three passes
 //! (`derive_equations_of_motion_num_dual`, the route before it), so that the two can be counted
 //! in instructions, which do not depend on the load of the machine (issue 18, item 3):
 //!
@@ -20,7 +20,9 @@
 //! hand (`PaperVelocities`), `positions` with T differentiating the positions with a nested dual
 //! (`PaperEnergies`), `closed_form` the hand-derived equations solved with `nalgebra::Cholesky`
 //! (the 1× reference of `benches/pile_press.rs`), `chainN` the N-pendulum chain of
-//! `benches/accelerations.rs` with its T written out. `docs/performance.md` reports the figures.
+//! `benches/accelerations.rs` with its T written out; above 16 coordinates the default route is
+//! num-dual's, so `chain32_new` and `chain32_old` run the same passes. `docs/performance.md`
+//! reports the figures.
 //!
 //! Usage: `generic_cost <function> <count>`; `generic_cost --help` lists the functions.
 
@@ -152,7 +154,10 @@ fn run(name: &str, count: u64) -> Result<(), Error> {
         "chain8_new" | "chain8_old" => chain::<8>(name.ends_with("new"), count)?,
         "chain16_new" | "chain16_old" => chain::<16>(name.ends_with("new"), count)?,
         "chain32_new" | "chain32_old" => chain::<32>(name.ends_with("new"), count)?,
-        _ => pile_press(name, count)?,
+        "closed_form" | "velocities_new" | "velocities_old" | "positions_new" | "positions_old" => {
+            pile_press(name, count)?
+        }
+        _ => return Err(unknown_function()),
     };
     black_box(sink);
     Ok(())
@@ -193,6 +198,21 @@ fn pile_press(name: &str, count: u64) -> Result<f64, Error> {
         "positions_new" => repeat(count, &q, &qd, |q, qd| {
             Ok(positions.accelerations(0.0, q, qd)?[0])
         }),
-        _ => repeat(count, &q, &qd, |q, qd| Ok(old(&positions, q, qd)?[0])),
+        "positions_old" => repeat(count, &q, &qd, |q, qd| Ok(old(&positions, q, qd)?[0])),
+        // clap admits only FUNCTIONS; a name added there without an arm here is refused, not
+        // silently counted as another function.
+        _ => Err(unknown_function()),
     }
+}
+
+/// The error for a function name that has no arm in `run` or `pile_press`.
+fn unknown_function() -> Error {
+    Error::invalid_option(
+        "function",
+        f64::NAN,
+        format!(
+            "one of the functions with an arm in run: {}",
+            FUNCTIONS.join(", ")
+        ),
+    )
 }

@@ -1,13 +1,14 @@
-//! Runs one of the functions of the bench group `pile_press_jacobian` (`benches/pile_press.rs`),
-//! or `accelerations` of the paper's energies on either path (`pile_press_accelerations`),
-//! a given number of times, at the bench's state, so that its cost can be counted in
-//! instructions, which do not depend on the load of the machine:
+//! Runs one pile-press function of `benches/pile_press.rs` a given number of times, at the
+//! bench's state, so that its cost can be counted in instructions, which do not depend on the
+//! load of the machine: the shipped model's `accelerations` in the scenario's three phases
+//! (t = 1, 25, 35 s) and its `generalized_forces` alone (group `pile_press_forces`), the
+//! hand-derived closed form with `nalgebra::Cholesky` and with the crate's solve (the 1×
+//! references), `accelerations` of the paper's energies on either path
+//! (`pile_press_accelerations`), and the linearisation and state Jacobians (`pile_press_jacobian`):
 //!
 //! ```text
 //! cargo build --release --example jacobian_cost
-//! for f in accelerations_shipped accelerations_kinematics_energies \
-//!          accelerations_generic_energies linearize_shipped state_jacobian_shipped \
-//!          state_jacobian_kinematics_energies state_jacobian_generic_energies; do
+//! for f in $(target/release/examples/jacobian_cost --help | sed -n 's/.*possible values: \(.*\)\]/\1/p' | tr -d ,); do
 //!   for n in 0 1000; do
 //!     valgrind --tool=callgrind --callgrind-out-file=/tmp/cg.$f.$n \
 //!       target/release/examples/jacobian_cost $f $n
@@ -154,10 +155,25 @@ fn run(name: &str, count: u64) -> Result<(), Error> {
         "state_jacobian_kinematics_energies" => repeat(count, q, qd, |q, qd| {
             Ok(linear::state_jacobian(&structured, 0.0, q, qd)?.wrt_q[(0, 0)])
         }),
-        _ => repeat(count, q, qd, |q, qd| {
+        "state_jacobian_generic_energies" => repeat(count, q, qd, |q, qd| {
             Ok(linear::state_jacobian(&generic, 0.0, q, qd)?.wrt_q[(0, 0)])
         }),
+        // clap admits only FUNCTIONS; a name added there without an arm here is refused, not
+        // silently counted as another function.
+        _ => Err(unknown_function()),
     }?;
     black_box(sink);
     Ok(())
+}
+
+/// The error for a function name that has no arm in `run`.
+fn unknown_function() -> Error {
+    Error::invalid_option(
+        "function",
+        f64::NAN,
+        format!(
+            "one of the functions with an arm in run: {}",
+            FUNCTIONS.join(", ")
+        ),
+    )
 }
