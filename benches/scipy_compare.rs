@@ -1,4 +1,4 @@
-//! The 45 s pile-press run of `benches/scipy/pile_press_case.json` — the shipped scenario,
+//! The 45 s pile-press run of `tests/support/pile_press_scipy_case.json` — the shipped scenario,
 //! `PilePress::new(PilePressParams::zyj860b(), Scenario::paper())` from its static equilibrium with
 //! its stop times, which the file writes out for the script — with Dopri5 at the case's tolerances: the Rust side of the comparison with the SymPy + SciPy script
 //! `benches/scipy/pile_press.py`, which integrates the same file's problem with `solve_ivp`.
@@ -22,14 +22,16 @@ use std::hint::black_box;
 use std::time::Duration;
 
 fn scipy_compare(c: &mut Criterion) {
-    let case = Case::load(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
+    let case = Case::load(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).expect("the case file");
     let model = PilePress::new(PilePressParams::zyj860b(), Scenario::paper()).expect("defaults");
     if let Err(e) = case.check_shipped(&model) {
         panic!("{e}");
     }
-    let (reference, _) = case.run(&model, &dopri(1e-12, 1e-12));
+    let (reference, _) = case
+        .run(&model, &dopri(1e-12, 1e-12))
+        .expect("the reference run");
     let solver = dopri(case.rtol, case.atol);
-    let (run, stats) = case.run(&model, &solver);
+    let (run, stats) = case.run(&model, &solver).expect("the run");
     let worst = case.worst_error(&run, &reference);
     println!(
         "scipy case, Dopri5 rtol = {} atol = {}: {} steps, {} evaluations, worst position error \

@@ -1,5 +1,5 @@
-//! The case of the comparison with SymPy + SciPy (`benches/scipy/pile_press_case.json`, read by
-//! `benches/scipy_compare.rs`, `benches/scipy/rust_time.rs` and the script
+//! The case of the comparison with SymPy + SciPy (`tests/support/pile_press_scipy_case.json`,
+//! read by `benches/scipy_compare.rs`, `benches/scipy/rust_time.rs` and the script
 //! `benches/scipy/pile_press.py`), on the Rust side only: the file's numbers are those of the
 //! shipped model `PilePress::new(PilePressParams::zyj860b(), Scenario::paper())` (parameters,
 //! drive laws, stop times, start state), and the twin of the script's equations (the paper's
@@ -20,7 +20,7 @@ use scipy_case::Case;
 use serde_json::{json, Value};
 
 fn case() -> Case {
-    Case::load(env!("CARGO_MANIFEST_DIR"))
+    Case::load(env!("CARGO_MANIFEST_DIR")).expect("the case file")
 }
 
 fn press() -> PilePress {
@@ -260,8 +260,8 @@ fn twin_and_shipped_model_run_alike() {
     let c = case();
     let m = press();
     let solver = scipy_case::dopri(1e-9, 1e-9);
-    let (xs, stats) = c.run(&m, &solver);
-    let (ys, _) = c.run(&c.model(), &solver);
+    let (xs, stats) = c.run(&m, &solver).expect("the shipped model's run");
+    let (ys, _) = c.run(&c.model(), &solver).expect("the twin's run");
     assert_eq!(xs.len(), c.sample_times().len());
     assert!(stats.accepted > 10_000, "{stats:?}");
     let worst = c.worst_error(&xs, &ys);

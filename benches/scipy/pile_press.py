@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The 45 s pile-press run of benches/scipy/pile_press_case.json as a SymPy + SciPy user writes it.
+"""The 45 s pile-press run of tests/support/pile_press_scipy_case.json as a SymPy + SciPy user writes it.
 
 The case is the shipped scenario of the crate (``PilePress::new(PilePressParams::zyj860b(),
 Scenario::paper())``) written out as numbers. The equations of motion are derived with SymPy
@@ -183,13 +183,13 @@ def segment_ends(case):
 
 
 def solve(case, rhs):
-    """One run: solve_ivp per segment; the states at the segments' midpoints and ends (in time
-    order), steps and evaluations."""
+    """One run: solve_ivp per segment; the sample times (the segments' midpoints and ends, in
+    time order), the states at them, steps and evaluations."""
     import numpy as np
     from scipy.integrate import solve_ivp
 
     x = np.array(case["q0"] + case["qd0"], dtype=float)
-    t0, states, steps, nfev = 0.0, [], 0, 0
+    t0, sample_times, states, steps, nfev = 0.0, [], [], 0, 0
     for t1 in segment_ends(case):
         sol = solve_ivp(
             rhs, (t0, t1), x, method="RK45", rtol=case["rtol"], atol=case["atol"],
@@ -199,12 +199,13 @@ def solve(case, rhs):
             raise RuntimeError(f"solve_ivp failed on [{t0}, {t1}]: {sol.message}")
         x = sol.y[:, -1]
         states.extend((sol.y[:, 0].copy(), x.copy()))
+        sample_times.extend((float(sol.t[0]), float(sol.t[-1])))
         # With t_eval, sol.t holds the requested times only: the steps are counted from nfev
         # (RK45: 2 evaluations to start, then 6 per step tried, accepted or rejected).
         steps += (sol.nfev - 2) // 6
         nfev += sol.nfev
         t0 = t1
-    return states, steps, nfev
+    return sample_times, states, steps, nfev
 
 
 def position_error(params, a, b):
@@ -220,7 +221,7 @@ def position_error(params, a, b):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--case", default=os.path.join(ROOT, "benches", "scipy", "pile_press_case.json"))
+    ap.add_argument("--case", default=os.path.join(ROOT, "tests", "support", "pile_press_scipy_case.json"))
     ap.add_argument("--rust", default=os.path.join(ROOT, "target", "scipy-compare", "rust.json"))
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument(
@@ -268,7 +269,7 @@ def main():
     times = []
     for _ in range(args.rounds):
         c0 = time.process_time()
-        states, steps, nfev = solve(case, rhs)
+        sample_times, states, steps, nfev = solve(case, rhs)
         times.append(time.process_time() - c0)
     med = statistics.median(times)
     print(
@@ -292,6 +293,10 @@ def main():
     worst_py = worst_rs = 0.0
     if len(states) != len(rust["reference"]):
         raise SystemExit(f"{len(states)} samples here, {len(rust['reference'])} in {args.rust}")
+    # Both sides compute their sample times from the case: they must be the same times.
+    for t, ref in zip(sample_times, rust["reference"]):
+        if abs(t - ref["t"]) > 1e-12 * max(1.0, abs(t)):
+            raise SystemExit(f"sample at t = {t!r} s here, t = {ref['t']!r} s in {args.rust}")
     for x, ref, ours in zip(states, rust["reference"], rust["run"]):
         e_py = position_error(case["params"], x, ref["x"])
         e_rs = position_error(case["params"], ours["x"], ref["x"])

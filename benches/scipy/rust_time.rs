@@ -1,8 +1,8 @@
 //! The Rust side of the comparison with SymPy + SciPy, timed the way the script times its own:
 //! the CPU time of the process (`clock_gettime(CLOCK_PROCESS_CPUTIME_ID)`, what Python's
 //! `time.process_time` reads) for each of `ROUNDS` whole runs of the case
-//! `benches/scipy/pile_press_case.json` — the shipped model, `PilePress::new(PilePressParams::zyj860b(),
-//! Scenario::paper())`, through `SecondOrder`, from its static equilibrium with its stop times,
+//! `tests/support/pile_press_scipy_case.json` — the shipped model,
+//! `PilePress::new(PilePressParams::zyj860b(), Scenario::paper())`, through `SecondOrder`, from its static equilibrium with its stop times,
 //! which the case file writes out for the script (`tests/pile_press_scipy_case.rs` checks that
 //! they agree) — with Dopri5 at the case's tolerances. Writes
 //! `target/scipy-compare/rust.json` (the CPU times, the steps and evaluations, the states at the
@@ -66,23 +66,28 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
-    let case = Case::load(root);
-    let model = PilePress::new(PilePressParams::zyj860b(), Scenario::paper()).expect("defaults");
-    // The file is the shipped scenario (the test checks every number); refuse a stale one here
-    // too, where it would go unnoticed.
-    if let Err(e) = case.check_shipped(&model) {
-        eprintln!("{e}");
+    if let Err(e) = measure(rounds) {
+        eprintln!("scipy_rust_time: {e}");
         std::process::exit(1);
     }
+}
+
+fn measure(rounds: usize) -> Result<(), String> {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let case = Case::load(root)?;
+    let model =
+        PilePress::new(PilePressParams::zyj860b(), Scenario::paper()).map_err(|e| e.to_string())?;
+    // The file is the shipped scenario (the test checks every number); refuse a stale one here
+    // too, where it would go unnoticed.
+    case.check_shipped(&model)?;
     let times = case.sample_times();
-    let (reference, ref_stats) = case.run(&model, &dopri(1e-12, 1e-12));
+    let (reference, ref_stats) = case.run(&model, &dopri(1e-12, 1e-12))?;
     let solver = dopri(case.rtol, case.atol);
-    let (run, stats) = case.run(&model, &solver);
+    let (run, stats) = case.run(&model, &solver)?;
     let mut cpu = Vec::with_capacity(rounds);
     for _ in 0..rounds {
         let c0 = process_time();
-        black_box(case.run(&model, black_box(&solver)));
+        black_box(case.run(&model, black_box(&solver))?);
         cpu.push(process_time() - c0);
     }
     let worst = case.worst_error(&run, &reference);
@@ -112,11 +117,11 @@ fn main() {
     let end = run[run.len() - 1];
     println!("end state [q | q̇]: {:?}", end.iter().collect::<Vec<_>>());
     // The case file itself, so that the script can tell that these figures are for its case.
-    let case_json: serde_json::Value =
-        std::fs::read_to_string(std::path::Path::new(root).join(scipy_case::CASE_FILE))
-            .ok()
-            .and_then(|t| serde_json::from_str(&t).ok())
-            .expect("the case file read above");
+    let case_path = std::path::Path::new(root).join(scipy_case::CASE_FILE);
+    let case_json: serde_json::Value = std::fs::read_to_string(&case_path)
+        .map_err(|e| e.to_string())
+        .and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string()))
+        .map_err(|e| format!("{}: {e}", case_path.display()))?;
     let out = json!({
         "case": case_json,
         "model": "PilePress::new(PilePressParams::zyj860b(), Scenario::paper()) (the shipped model)",
@@ -132,11 +137,10 @@ fn main() {
     });
     let dir = std::path::Path::new(root).join("target/scipy-compare");
     let path = dir.join("rust.json");
-    if let Err(e) = std::fs::create_dir_all(&dir)
-        .and_then(|()| std::fs::write(&path, serde_json::to_string_pretty(&out).unwrap()))
-    {
-        eprintln!("{}: {e}", path.display());
-        std::process::exit(1);
-    }
+    let text = serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(&dir)
+        .and_then(|()| std::fs::write(&path, text))
+        .map_err(|e| format!("{}: {e}", path.display()))?;
     println!("wrote {}", path.display());
+    Ok(())
 }

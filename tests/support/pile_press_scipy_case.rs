@@ -1,4 +1,4 @@
-//! The case of the comparison with SymPy + SciPy (`benches/scipy/pile_press_case.json`): the
+//! The case of the comparison with SymPy + SciPy (`tests/support/pile_press_scipy_case.json`): the
 //! shipped 45 s pile-press scenario (`PilePress::new(PilePressParams::zyj860b(),
 //! Scenario::paper())`) written out as data — the paper's energies' parameters, the start state
 //! and the numbers of the drive laws (the hydraulic motors' droops, relief torques and `ω_ref(t)`
@@ -21,7 +21,7 @@ use nalgebra::{SMatrix, SVector};
 use serde_json::Value;
 
 /// The case file, relative to the repository root.
-pub const CASE_FILE: &str = "benches/scipy/pile_press_case.json";
+pub const CASE_FILE: &str = "tests/support/pile_press_scipy_case.json";
 
 /// A hydraulic motor's law `M = M_r·tanh(c·(ω_ref(t) − ω)/M_r)`, as the script types it.
 #[derive(Debug, Clone)]
@@ -213,11 +213,11 @@ impl Case {
     /// Reads the case file of the repository at `root` (`env!("CARGO_MANIFEST_DIR")` of the
     /// crate, or its parent for the benches' package). Panics on a missing or malformed file:
     /// it is the repository's own.
-    pub fn load(root: &str) -> Self {
+    pub fn load(root: &str) -> Result<Self, String> {
         let path = std::path::Path::new(root).join(CASE_FILE);
         let text =
-            std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        Self::parse(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        Self::parse(&text).map_err(|e| format!("{}: {e}", path.display()))
     }
 
     /// The twin of the script's equations for this case.
@@ -283,11 +283,11 @@ impl Case {
         &self,
         model: &L,
         solver: &S,
-    ) -> (Vec<SMatrix<f64, 6, 2>>, Stats) {
+    ) -> Result<(Vec<SMatrix<f64, 6, 2>>, Stats), String> {
         let sol = solver
             .solve(&SecondOrder::new(model), &self.problem())
-            .expect("the case runs");
-        (sol.x, sol.stats)
+            .map_err(|e| format!("the run of {CASE_FILE}: {e}"))?;
+        Ok((sol.x, sol.stats))
     }
 }
 
