@@ -16,9 +16,10 @@ ratio is formed within a round, then reported as the range over the rounds.
 
 Instructions (`--callgrind`) do not depend on the load: `(total(n=1000) − total(n=0))/1000`
 from callgrind's "Collected" line, the same to within about 1 % for every run of the same
-build (the start-up subtracted is not quite the same in every process). Each count is
-divided by the closed form's counted in the same binary: the closed form's own count moves with
-its inlining into the harness (1 136 in `generic_cost`, 1 291–1 324 in `jacobian_cost`).
+build (the start-up subtracted is not quite the same in every process). Each time and each
+count is divided by the closed form's measured in the same binary: the closed form's own cost
+moves with its inlining into the harness (1 135–1 136 instructions in `generic_cost`,
+1 291–1 324 in `jacobian_cost`).
 """
 
 import argparse
@@ -45,8 +46,9 @@ FUNCTIONS = [
     ("generalized_forces_t35", "PilePress::generalized_forces alone, t = 35 s"),
     ("accelerations_kinematics_energies", "paper's energies, kinematics path"),
     ("accelerations_generic_energies", "paper's energies, generic path (T differentiates the positions)"),
+    ("generic_cost:closed_form", "hand closed form, nalgebra's Cholesky, in generic_cost's binary"),
     ("generic_cost:velocities_new", "paper's energies, generic path, T typed from the speeds (one `KineticJet` pass)"),
-    ("generic_cost:velocities_old", "the same T by num-dual's four passes (the route before)"),
+    ("generic_cost:velocities_old", "the same T by num-dual's three passes over T (the route before)"),
 ]
 
 
@@ -94,6 +96,9 @@ def main():
         if not os.path.exists(os.path.join(EXAMPLES, binary)):
             sys.exit("build them first: cargo build --release --example jacobian_cost --example generic_cost")
     functions = [f for f in FUNCTIONS if not args.only or f[0] in args.only or f is FUNCTIONS[0] or f is FUNCTIONS[1]]
+    # A function of generic_cost is measured against the closed form in its own binary.
+    if any(f[0].startswith("generic_cost:") for f in functions) and not any(f[0] == "generic_cost:closed_form" for f in functions):
+        functions.append(next(f for f in FUNCTIONS if f[0] == "generic_cost:closed_form"))
 
     # Calls per run: about `seconds` of CPU each, from a short calibration run.
     counts = {}
@@ -112,20 +117,22 @@ def main():
     print(f"CPU time per call, {args.rounds} interleaved rounds (load average at the end "
           f"{load[0]:.2f}, {load[1]:.2f}, {load[2]:.2f}; {os.cpu_count()} CPUs)")
     print()
-    head = "| function | what | CPU time per call [ns] (median; range) | / hand closed form, nalgebra Cholesky | / hand closed form, crate solve |"
+    head = ("| function | what | CPU time per call [ns] (median; range) "
+            "| / hand closed form, nalgebra Cholesky (same binary) | / hand closed form, crate solve |")
     if args.callgrind:
         head += " instructions per call | / closed form (nalgebra, same binary), instructions |"
     print(head)
     print("|" + "---|" * (head.count("|") - 1))
-    # An instruction count of a small function moves with how it is inlined into its harness, so
-    # each one is divided by the closed form counted in the same binary.
+    # The cost of a small function moves with how it is inlined into its harness, so each one is
+    # divided by the closed form measured in the same binary, in time and in instructions. The
+    # crate's solve is only in jacobian_cost: that column is across binaries for generic_cost.
     same_binary_reference = {name: ("generic_cost:closed_form" if name.startswith("generic_cost:") else ref1)
                              for name, _ in functions}
     counted = {name for name, _ in functions} | set(same_binary_reference.values())
     instr = {name: instructions(name) for name in counted} if args.callgrind else {}
     for name, what in functions:
         ns = [x * 1e9 for x in times[name]]
-        r1 = [a / b for a, b in zip(times[name], times[ref1])]
+        r1 = [a / b for a, b in zip(times[name], times[same_binary_reference[name]])]
         r2 = [a / b for a, b in zip(times[name], times[ref2])]
         row = (f"| `{name}` | {what} | {statistics.median(ns):.0f} ({span(ns, '{:.0f}')}) "
                f"| {span(r1, '{:.2f}')}× | {span(r2, '{:.2f}')}× |")
