@@ -33,7 +33,7 @@ mod cost;
 #[path = "../tests/support/pile_press_energies.rs"]
 mod energies;
 
-use cost::repeat;
+use cost::{repeat, unknown_function};
 use energies::{PaperEnergies, PaperVelocities};
 use lagrangian::{derive_equations_of_motion_num_dual, DualScalar, Dynamics, Error, Lagrangian};
 use nalgebra::{vector, SVector};
@@ -154,10 +154,8 @@ fn run(name: &str, count: u64) -> Result<(), Error> {
         "chain8_new" | "chain8_old" => chain::<8>(name.ends_with("new"), count)?,
         "chain16_new" | "chain16_old" => chain::<16>(name.ends_with("new"), count)?,
         "chain32_new" | "chain32_old" => chain::<32>(name.ends_with("new"), count)?,
-        "closed_form" | "velocities_new" | "velocities_old" | "positions_new" | "positions_old" => {
-            pile_press(name, count)?
-        }
-        _ => return Err(unknown_function()),
+        // `pile_press` refuses a name it has no arm for.
+        _ => pile_press(name, count)?,
     };
     black_box(sink);
     Ok(())
@@ -199,20 +197,6 @@ fn pile_press(name: &str, count: u64) -> Result<f64, Error> {
             Ok(positions.accelerations(0.0, q, qd)?[0])
         }),
         "positions_old" => repeat(count, &q, &qd, |q, qd| Ok(old(&positions, q, qd)?[0])),
-        // clap admits only FUNCTIONS; a name added there without an arm here is refused, not
-        // silently counted as another function.
-        _ => Err(unknown_function()),
+        _ => Err(unknown_function(&FUNCTIONS)),
     }
-}
-
-/// The error for a function name that has no arm in `run` or `pile_press`.
-fn unknown_function() -> Error {
-    Error::invalid_option(
-        "function",
-        f64::NAN,
-        format!(
-            "one of the functions with an arm in run: {}",
-            FUNCTIONS.join(", ")
-        ),
-    )
 }

@@ -30,7 +30,7 @@ mod cost;
 #[path = "../tests/support/pile_press_energies.rs"]
 mod energies;
 
-use cost::repeat;
+use cost::{repeat, unknown_function};
 use energies::{PaperEnergies, PaperKinematics};
 use lagrangian::linear;
 use lagrangian::models::pile_press::{PilePress, PilePressParams, Scenario};
@@ -158,22 +158,8 @@ fn run(name: &str, count: u64) -> Result<(), Error> {
         "state_jacobian_generic_energies" => repeat(count, q, qd, |q, qd| {
             Ok(linear::state_jacobian(&generic, 0.0, q, qd)?.wrt_q[(0, 0)])
         }),
-        // clap admits only FUNCTIONS; a name added there without an arm here is refused, not
-        // silently counted as another function.
-        _ => Err(unknown_function()),
+        _ => Err(unknown_function(&FUNCTIONS)),
     }?;
     black_box(sink);
     Ok(())
-}
-
-/// The error for a function name that has no arm in `run`.
-fn unknown_function() -> Error {
-    Error::invalid_option(
-        "function",
-        f64::NAN,
-        format!(
-            "one of the functions with an arm in run: {}",
-            FUNCTIONS.join(", ")
-        ),
-    )
 }

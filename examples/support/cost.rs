@@ -20,3 +20,16 @@ pub fn repeat<const N: usize>(
     }
     Ok(sink)
 }
+
+/// The error for a function name that clap admitted (it is in `functions`) but that has no arm
+/// in the example's dispatch: refused, not silently counted as another function.
+pub fn unknown_function(functions: &[&str]) -> Error {
+    Error::invalid_option(
+        "function",
+        f64::NAN,
+        format!(
+            "one of the functions with an arm in the dispatch: {}",
+            functions.join(", ")
+        ),
+    )
+}
