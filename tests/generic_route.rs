@@ -31,8 +31,7 @@ fn rel<'a>(a: impl IntoIterator<Item = &'a f64>, b: impl IntoIterator<Item = &'a
         b.into_iter().copied().collect(),
     );
     assert_eq!(a.len(), b.len());
-    let scale = a.iter().chain(&b).fold(0.0_f64, |m, x| m.max(x.abs()));
-    let floor = 1e-9 * scale;
+    let floor = 1e-9 * largest(&a).max(largest(&b));
     a.iter().zip(&b).fold(0.0_f64, |m, (x, y)| {
         let size = x.abs().max(y.abs()).max(floor);
         if size == 0.0 {

@@ -2,7 +2,8 @@
 //! the CPU time of the process (`clock_gettime(CLOCK_PROCESS_CPUTIME_ID)`, what Python's
 //! `time.process_time` reads) for each of `ROUNDS` whole runs of the case
 //! `tests/support/pile_press_scipy_case.json` — the shipped model,
-//! `PilePress::new(PilePressParams::zyj860b(), Scenario::paper())`, through `SecondOrder`, from its static equilibrium with its stop times,
+//! `PilePress::new(PilePressParams::zyj860b(), Scenario::paper())`, through `SecondOrder`, from
+//! its static equilibrium with its stop times,
 //! which the case file writes out for the script (`tests/pile_press_scipy_case.rs` checks that
 //! they agree) — with Dopri5 at the case's tolerances. Writes
 //! `target/scipy-compare/rust.json` (the CPU times, the steps and evaluations, the states at the
@@ -74,7 +75,14 @@ fn main() {
 
 fn measure(rounds: usize) -> Result<(), String> {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
-    let case = Case::load(root)?;
+    // Read once: parsed for the run, and copied whole into rust.json so that the script can tell
+    // that these figures are for its case.
+    let case_path = std::path::Path::new(root).join(scipy_case::CASE_FILE);
+    let in_file = |e: String| format!("{}: {e}", case_path.display());
+    let case_text = std::fs::read_to_string(&case_path).map_err(|e| in_file(e.to_string()))?;
+    let case = Case::parse(&case_text).map_err(in_file)?;
+    let case_json: serde_json::Value =
+        serde_json::from_str(&case_text).map_err(|e| in_file(e.to_string()))?;
     let model =
         PilePress::new(PilePressParams::zyj860b(), Scenario::paper()).map_err(|e| e.to_string())?;
     // The file is the shipped scenario (the test checks every number); refuse a stale one here
@@ -116,12 +124,6 @@ fn measure(rounds: usize) -> Result<(), String> {
     );
     let end = run[run.len() - 1];
     println!("end state [q | q̇]: {:?}", end.iter().collect::<Vec<_>>());
-    // The case file itself, so that the script can tell that these figures are for its case.
-    let case_path = std::path::Path::new(root).join(scipy_case::CASE_FILE);
-    let case_json: serde_json::Value = std::fs::read_to_string(&case_path)
-        .map_err(|e| e.to_string())
-        .and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string()))
-        .map_err(|e| format!("{}: {e}", case_path.display()))?;
     let out = json!({
         "case": case_json,
         "model": "PilePress::new(PilePressParams::zyj860b(), Scenario::paper()) (the shipped model)",
