@@ -88,6 +88,8 @@ test("the page loads offline with the paper's defaults and both tables", async (
   const k = json.comparison.find((r) => r.quantity === K_BRAKE).model;
   assert.equal(await kCell().getAttribute("data-value"), String(k));
   await page.screenshot({ path: join(OUT, "pile_press.png"), fullPage: true });
+  // The picture of docs/explorer.png: the inputs, the views and the first plots.
+  await page.screenshot({ path: join(OUT, "docs_explorer.png"), clip: { x: 0, y: 0, width: 1400, height: 860 } });
 });
 
 test("moving the brake-torque slider gives the library's k_brake for that torque", async () => {
