@@ -41,7 +41,10 @@ window.explorerInterp = interp;
 
 // ---------------------------------------------------------------- inputs
 function pairInputs(prefix) {
-  for (const num of document.querySelectorAll(`#${prefix}-controls input[type=number]`)) {
+  for (const extra of document.querySelectorAll(`#${prefix}-controls input.extra`)) {
+    extra.addEventListener("change", () => schedule(prefix));
+  }
+  for (const num of document.querySelectorAll(`#${prefix}-controls input[type=number][data-for]`)) {
     const range = $(num.dataset.for);
     range.addEventListener("input", () => { num.value = range.value; });
     range.addEventListener("change", () => schedule(prefix));
@@ -78,6 +81,9 @@ function request(prefix) {
   if (prefix === "pp") {
     const body = { params: {}, scenario: {}, shaper: $("pp-shaper").value };
     for (const el of document.querySelectorAll("#pp-controls input[type=range]")) {
+      body[el.dataset.group][el.dataset.key] = valueOf(el.id);
+    }
+    for (const el of document.querySelectorAll("#pp-controls input.extra")) {
       body[el.dataset.group][el.dataset.key] = valueOf(el.id);
     }
     return body;
@@ -120,7 +126,7 @@ function show(prefix, status, json) {
   if (json.error) {
     const e = json.error;
     let text = e.message;
-    if (e.parameter) text += `\n(parameter ${e.parameter}; valid: ${e.expected})`;
+    if (e.parameter && !text.includes(e.expected)) text += `\n(parameter ${e.parameter}; valid: ${e.expected})`;
     if (json.t && json.t.length) {
       text += `\nThe run stopped at t = ${fmt(json.t[json.t.length - 1])} s: the curves and the animation show what was computed up to there.`;
     }
@@ -132,6 +138,7 @@ function show(prefix, status, json) {
     err.textContent = "";
   }
   const statusLine = $(prefix + "-status");
+  $(prefix).classList.toggle("stale", !json.t);
   if (json.t) {
     s.run = json;
     const st = json.stats || {};
@@ -148,7 +155,7 @@ function show(prefix, status, json) {
     if (prefix === "pp") shaping(json);
     setTime(prefix, s.time);
   } else {
-    statusLine.textContent = `refused (HTTP ${status}): nothing was run.`;
+    statusLine.textContent = `refused (HTTP ${status}): nothing was run; the curves, views and tables (dimmed) are still those of the last run.`;
   }
   document.body.dataset[prefix + "Done"] = String(s.seq);
 }
@@ -534,6 +541,9 @@ async function reset(prefix) {
   if (prefix === "pp") {
     for (const el of document.querySelectorAll("#pp-controls input[type=range]")) {
       setInput(el.id, d[el.dataset.group][el.dataset.key]);
+    }
+    for (const el of document.querySelectorAll("#pp-controls input.extra")) {
+      el.value = d[el.dataset.group][el.dataset.key];
     }
     $("pp-shaper").value = d.shaper;
   } else {

@@ -312,6 +312,33 @@ fn boom_lift_runs_both_cylinder_models() {
 }
 
 #[test]
+fn a_run_that_fails_mid_way_answers_422_with_its_partial_trajectory() {
+    // Hoisting at 10⁵ rad/s for 120 s: a finite speed, accepted by the library's validation;
+    // Dopri5 runs out of steps part-way (no stiffness detected, so no switch to Rodas4).
+    let addr = serve(small_limits());
+    let body = json!({"scenario": {"t_end": 120.0, "hoist_speed": 1e5}, "points": 500});
+    let (status, v) = post(addr, "/api/pile_press/run", &body);
+    assert_eq!(status, 422, "{v}");
+    // The library's own run fails the same way, with the same message.
+    let mut sc = lagrangian::models::pile_press::Scenario::paper();
+    sc.t_end = 120.0;
+    sc.hoist_speed = 1e5;
+    let model = lagrangian::models::pile_press::PilePress::new(
+        lagrangian::models::pile_press::PilePressParams::zyj860b(),
+        sc,
+    )
+    .unwrap();
+    let f = model.simulate_auto().unwrap_err();
+    assert_eq!(v["error"]["message"], f.error.to_string());
+    let reached = f.partial.samples.last().unwrap().t;
+    assert!(reached > 1.0 && reached < 120.0, "{reached}");
+    let t = v["t"].as_array().unwrap();
+    assert_eq!(t.last().unwrap().as_f64().unwrap(), reached);
+    assert_eq!(v["stats"]["samples"], f.partial.samples.len());
+    assert!(v["series"]["rope_fall_force"].as_array().unwrap().len() == t.len());
+}
+
+#[test]
 fn a_failed_run_keeps_its_partial_trajectory() {
     // No parameter set of the page is known to make the integrator fail mid-run, so the answer
     // to a failure is built from a partial run of the library (the static state at three times)
@@ -358,6 +385,13 @@ fn eight_concurrent_clients() {
             })
         })
         .collect();
+    // While the runs compute, the page's files and the limits still answer at once: the runs
+    // are on the blocking pool, not on the async workers.
+    std::thread::sleep(Duration::from_millis(300));
+    let t_page = Instant::now();
+    assert_eq!(http(addr, "GET", "/", b"").0, 200);
+    assert_eq!(http(addr, "GET", "/api/limits", b"").0, 200);
+    let page_ms = t_page.elapsed().as_secs_f64() * 1e3;
     let results: Vec<_> = handles.into_iter().map(|h| h.join().unwrap()).collect();
     let wall = t0.elapsed() - single;
     let k0 = results[0].2;
@@ -369,7 +403,8 @@ fn eight_concurrent_clients() {
     lat.sort_by(f64::total_cmp);
     println!(
         "explorer 8 concurrent pile-press runs ({slots} slots): one run alone {:.0} ms; \
-         latencies {} ms (min {:.0}, median {:.0}, max {:.0}); all 8 in {:.0} ms",
+         latencies {} ms (min {:.0}, median {:.0}, max {:.0}); all 8 in {:.0} ms; the page and \
+         the limits during the runs {page_ms:.1} ms",
         single.as_secs_f64() * 1e3,
         lat.iter()
             .map(|l| format!("{l:.0}"))

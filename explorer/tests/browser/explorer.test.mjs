@@ -171,11 +171,45 @@ test("a hostile value is refused with the library's message naming it", async ()
   assert.ok(text.includes(json.error.message), text);
   assert.ok(text.includes("`f_q`") && text.includes(json.error.expected), text);
   assert.equal(await err.getAttribute("data-status"), "400");
+  // The last run's curves stay, dimmed and said to be the last run's.
+  assert.ok(await page.locator("#pp.stale").count() === 1);
+  assert.match(await page.locator("#pp-status").textContent(), /nothing was run/);
   await page.screenshot({ path: join(OUT, "pile_press_error.png"), fullPage: true });
   const m = await seq("pp");
   await page.click("#pp-reset");
   await settled("pp", m);
   assert.ok(await err.isHidden());
+  assert.ok(await page.locator("#pp.stale").count() === 0);
+});
+
+test("a run that fails mid-way shows the library's error and the partial trajectory", async () => {
+  // Hoisting at 10⁵ rad/s for 120 s: the library accepts the speed (finite) and Dopri5 runs
+  // out of steps at about 60 s (tests/api.rs checks the same answer against the API).
+  await page.click("text=More inputs");
+  const n = await seq("pp");
+  await page.locator("#pp-t_end").fill("120");
+  await page.locator("#pp-hoist_speed").fill("100000");
+  await page.locator("#pp-hoist_speed").press("Enter");
+  await page.locator("#pp-hoist_speed").blur();
+  await settled("pp", n);
+  const body = { params: { slew_brake_torque: 400, f_q: 12 }, scenario: { hoist_ramp: 0.05, slew_ramp: 0.12, t_end: 120, hoist_speed: 100000 }, shaper: "none" };
+  const mine = await page.evaluate(() => window.explorer.pp.run);
+  const { status, json } = await api("pile_press", body);
+  assert.equal(status, 422);
+  assert.equal(mine.error.message, json.error.message);
+  const err = await page.locator("#pp-error").textContent();
+  assert.ok(err.includes(json.error.message), err);
+  assert.match(err, /stopped at t = /);
+  const reached = json.t[json.t.length - 1];
+  assert.ok(reached > 1 && reached < 120, `reached ${reached} s`);
+  assert.equal(mine.t[mine.t.length - 1], reached);
+  assert.equal(await page.locator("#pp-plots .uplot").count(), 5);
+  assert.equal(Number(await page.locator("#pp-time").getAttribute("max")), reached);
+  await page.screenshot({ path: join(OUT, "pile_press_failed_run.png"), fullPage: true });
+  const m = await seq("pp");
+  await page.click("#pp-reset");
+  await settled("pp", m);
+  assert.ok(await page.locator("#pp-error").isHidden());
 });
 
 test("the boom lift: its tables, plots and the basket drawn on the trajectory", async () => {
