@@ -233,6 +233,11 @@ test("the boom lift: its tables, plots and the basket drawn on the trajectory", 
   const want = [0, 1].map((i) => interp(json.t, json.anim.load.map((p) => p[i]), chosen));
   for (let i = 0; i < 2; i++) assert.ok(Math.abs(drawn.load[i] - want[i]) < 1e-9, `load ${drawn.load} vs ${want}`);
   await page.screenshot({ path: join(OUT, "boom_lift.png"), fullPage: true });
+  await page.locator("#bl-time").evaluate((el) => {
+    el.value = el.max;
+    el.dispatchEvent(new Event("input", { bubbles: true }));
+  });
+  await page.locator("#bl-side").screenshot({ path: join(OUT, "boom_lift_side_end.png") });
 });
 
 test("no request left the server and the page logged no error", () => {
