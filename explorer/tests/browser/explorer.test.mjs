@@ -154,6 +154,20 @@ test("the animation plays, and the pile is drawn where the trajectory puts it", 
   const text = await page.locator("#pp-time-text").textContent();
   assert.equal(text, "t = 27.00 s");
   await page.locator("#pp-top").screenshot({ path: join(OUT, "pile_press_top_27s.png") });
+  // A click on a plot moves the shared cursor: the time under the click, on the slider too.
+  const over = page.locator("#pp-plots .u-over").first();
+  const box = await over.boundingBox();
+  await over.click({ position: { x: box.width / 2, y: box.height / 2 } });
+  const clicked = await page.evaluate(() => {
+    const u = window.explorer.pp.plots[0];
+    return { t: window.explorer.pp.time, want: u.posToVal(u.over.clientWidth / 2, "x"),
+      perPixel: (u.scales.x.max - u.scales.x.min) / u.over.clientWidth,
+      slider: Number(document.getElementById("pp-time").value) };
+  });
+  // Within two pixels of the plot's middle (the click lands on a whole pixel).
+  assert.ok(Math.abs(clicked.t - clicked.want) < 2 * clicked.perPixel, `${clicked.t} vs ${clicked.want}`);
+  assert.ok(Math.abs(clicked.slider - clicked.t) < 0.011, `${clicked.slider} vs ${clicked.t}`);
+  assert.equal((await page.evaluate(() => window.explorer.pp.drawn.t)), clicked.t);
 });
 
 test("a hostile value is refused with the library's message naming it", async () => {
