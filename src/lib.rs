@@ -75,6 +75,7 @@ pub mod models;
 pub mod output;
 #[cfg(feature = "plot")]
 pub mod plot;
+pub mod sensitivity;
 pub mod shaping;
 mod spd;
 #[cfg(feature = "parallel")]

@@ -100,6 +100,12 @@ mod reliability;
 #[cfg(feature = "models")]
 #[path = "response_peaks.rs"]
 mod response_peaks;
+#[cfg(feature = "models")]
+#[path = "sensitivity_equations.rs"]
+mod sensitivity_equations;
+#[cfg(feature = "models")]
+#[path = "sensitivity_runs.rs"]
+mod sensitivity_runs;
 #[path = "shaping.rs"]
 mod shaping;
 #[cfg(feature = "models")]

@@ -116,6 +116,8 @@ pub use options::Options;
 pub use problem::{Direction, Event, Problem, MAX_INTERIOR_CHECKS};
 pub use rk4::Rk4;
 pub use rodas::{FiniteDifferenceJacobian, OdeJacobian, Rodas4};
+// The hooks of the forward sensitivities (`crate::sensitivity::run`) into Rodas4.
+pub(crate) use rodas::{Derivatives, SecondOrderJacobian, StepJacobian};
 pub use solution::{EventHit, Failure, Restart, Solution, Stats, StopReason};
 
 use crate::error::Short;

@@ -277,7 +277,7 @@ fn difference_time_derivative<S: OdeSystem<R, C> + ?Sized, const R: usize, const
 
 /// Where a run gets `∂f/∂x` and `∂f/∂t`: the system's own ([`OdeJacobian`]), differences, or
 /// the AD path of a [`Lagrangian`] (its `[q | q̇]` state, with the block structure).
-trait Derivatives<const R: usize, const C: usize> {
+pub(crate) trait Derivatives<const R: usize, const C: usize> {
     /// How `∂f/∂x` is held, and how the stage equations are solved with it.
     type Jacobian: StepJacobian<R, C>;
     fn rhs(&self, t: f64, x: &SMatrix<f64, R, C>) -> Result<SMatrix<f64, R, C>, Error>;
@@ -293,7 +293,7 @@ trait Derivatives<const R: usize, const C: usize> {
 
 /// A Jacobian `J = ∂f/∂x` as a step uses it: `J·v` (for the initial step), and the
 /// factorisation of the iteration matrix `E = I/(h·γ) − J` with its solves.
-trait StepJacobian<const R: usize, const C: usize> {
+pub(crate) trait StepJacobian<const R: usize, const C: usize> {
     /// The factored iteration matrix of one step size.
     type Factored;
     fn is_finite(&self) -> bool;
@@ -336,18 +336,18 @@ impl<const R: usize, const C: usize> StepJacobian<R, C> for SMatrix<f64, R, R> {
 /// With `sign = σ = −1` it is `−J` (a backward run integrates `−f` in `s = −t`):
 /// `J = σ·[[0, I], [J_q, J_v]]`, and the same reduction reads
 /// `(αI − σJ_v − J_q/α)·w = r₂ + σJ_q·r₁/α`, `u = (r₁ + σw)/α`.
-struct SecondOrderJacobian<const N: usize> {
+pub(crate) struct SecondOrderJacobian<const N: usize> {
     /// `J_q = ∂a/∂q`.
-    wrt_q: SMatrix<f64, N, N>,
+    pub(crate) wrt_q: SMatrix<f64, N, N>,
     /// `J_v = ∂a/∂v`.
-    wrt_v: SMatrix<f64, N, N>,
+    pub(crate) wrt_v: SMatrix<f64, N, N>,
     /// `σ = ±1`, the sign of the whole Jacobian.
-    sign: f64,
+    pub(crate) sign: f64,
 }
 
 /// The reduced iteration matrix `αI − J_v − J_q/α` factored, with `α` and `J_q` for the
 /// right-hand side and the back substitution.
-struct SecondOrderFactored<const N: usize> {
+pub(crate) struct SecondOrderFactored<const N: usize> {
     reduced: StageMatrix<N>,
     alpha: f64,
     wrt_q: SMatrix<f64, N, N>,
@@ -514,7 +514,7 @@ impl<S: OdeSystem<R, C> + ?Sized, const R: usize, const C: usize> Derivatives<R,
 ///
 /// so one `N × N` factorisation of `αI − J_v − J_q/α` replaces the `2N × 2N` one (Hairer's
 /// `M1 = M2 = N` option of rodas.f does the same); `SecondOrderJacobian` implements it.
-struct StageMatrix<const R: usize> {
+pub(crate) struct StageMatrix<const R: usize> {
     /// `L` (unit diagonal, below) and `U` (on and above the diagonal) of `P·E = L·U`.
     lu: SMatrix<f64, R, R>,
     /// Row interchanges: at elimination step `k`, rows `k` and `pivot[k]` were swapped.
@@ -735,7 +735,9 @@ impl Rodas4 {
         self.run(&Exact(system), problem)
     }
 
-    fn run<D: Derivatives<R, C>, const R: usize, const C: usize>(
+    /// A run on any source of derivatives (also the forward sensitivities' augmented
+    /// Jacobian, `crate::sensitivity::run`).
+    pub(crate) fn run<D: Derivatives<R, C>, const R: usize, const C: usize>(
         &self,
         derivs: &D,
         problem: &Problem<'_, R, C>,

@@ -45,11 +45,13 @@
 //! [`docs/models/boom-lift.md`]: https://github.com/lagrangian-rs/lagrangian/blob/main/docs/models/boom-lift.md
 
 pub mod hydraulic;
+mod parameters;
 mod params;
 pub mod prescribed;
 pub mod scenario;
 mod shaped;
 
+pub use parameters::{PARAMETERS, PARAMETER_NAMES};
 pub use params::{
     BoomBase, BoomLiftParams, Cylinder, CylinderModel, FixedMass, Levelling, PrescribedStart,
     Scenario, Sd1Axis, Sd1Mass, Supports, Telescope, TipPart,

@@ -44,6 +44,7 @@ pub mod comparison;
 #[cfg(feature = "io")]
 pub mod config;
 mod footsteps;
+mod parameters;
 mod params;
 pub mod rigid;
 mod run;
@@ -54,6 +55,7 @@ pub use footsteps::{
     fit_footsteps_to_table1, footstep_forces, footstep_forces_dynamic, FootstepFit, FootstepLoads,
     SectorRange, TABLE1_PAPER, TABLE4_MEASURED,
 };
+pub use parameters::{PARAMETERS, PARAMETER_NAMES};
 pub use params::{HookStiffness, PilePressParams, STIFF_SLIP_SPEED};
 pub use run::{
     AutoSolver, PilePressRun, Sample, Summary, Table1Row, Table4Row, DOPRI5_SETTINGS,
