@@ -136,6 +136,16 @@ pub enum Error {
         /// Why it stopped, and what to try.
         reason: String,
     },
+    /// Holonomic constraints whose Jacobian `Φ_q` has lost rank: redundant constraints, or a
+    /// linkage at a dead point ([`constraints`](crate::constraints)).
+    SingularConstraints {
+        /// Time of the state.
+        t: f64,
+        /// The first constraint (index into `φ`) that depends on those before it.
+        constraint: usize,
+        /// Why, and what to do.
+        reason: String,
+    },
 }
 
 impl Error {
@@ -152,7 +162,8 @@ impl Error {
             Error::MassMatrixNotPositiveDefinite { t, .. }
             | Error::NonFinite { t, .. }
             | Error::StepSizeUnderflow { t, .. }
-            | Error::TooManySteps { t, .. } => Some(*t),
+            | Error::TooManySteps { t, .. }
+            | Error::SingularConstraints { t, .. } => Some(*t),
             _ => None,
         }
     }
@@ -315,6 +326,15 @@ impl fmt::Display for Error {
                 }
                 write!(f, ": {reason}")
             }
+            Error::SingularConstraints {
+                t,
+                constraint,
+                reason,
+            } => write!(
+                f,
+                "singular constraint Jacobian Φ_q at t = {}, constraint {constraint}: {reason}",
+                Short(*t)
+            ),
         }
     }
 }

@@ -115,4 +115,23 @@ pub trait Lagrangian<const N: usize> {
     ) -> EquationsOfMotion<N, S> {
         crate::derive_equations_of_motion(self, t, q, qd)
     }
+
+    /// Moves a state that an integrator has just accepted back onto the model's invariant
+    /// manifold, in place, and says whether it changed anything. The integrators call it after
+    /// every accepted step. The default does nothing (and costs nothing): only a model with
+    /// holonomic constraints ([`constraints::Constrained`](crate::constraints::Constrained))
+    /// overrides it, to project `(q, q̇)` onto `φ = 0`, `Φ_q q̇ + φ_t = 0`.
+    ///
+    /// # Errors
+    /// Whatever keeps the state from being projected (a singular constraint Jacobian); the run
+    /// then ends with it.
+    fn project_state(
+        &self,
+        t: f64,
+        q: &mut SVector<f64, N>,
+        qd: &mut SVector<f64, N>,
+    ) -> Result<bool, crate::Error> {
+        let _ = (t, q, qd);
+        Ok(false)
+    }
 }

@@ -46,6 +46,9 @@
 //! # Ok::<(), lagrangian::Error>(())
 //! ```
 //!
+//! Closed kinematic loops: holonomic constraints `φ(t, q) = 0` with Lagrange multipliers, and
+//! drift-free integration on the constraint manifold ([`constraints`]).
+//!
 //! See [`docs/dynamics.md`] in the repository for the derivation, and its [`examples/`] folder.
 //!
 //! [`docs/dynamics.md`]: https://github.com/lagrangian-rs/lagrangian/blob/main/docs/dynamics.md
@@ -61,6 +64,7 @@ struct ReadmeDoctests;
 
 pub mod analysis;
 pub mod bodies;
+pub mod constraints;
 mod dynamics;
 mod error;
 pub mod functions;

@@ -29,6 +29,10 @@ mod boom_lift_hydraulic;
 mod boom_lift_prescribed;
 #[path = "closed_form.rs"]
 mod closed_form;
+#[path = "constraints.rs"]
+mod constraints;
+#[path = "constraints_sympy.rs"]
+mod constraints_sympy;
 #[cfg(feature = "models")]
 #[path = "drives.rs"]
 mod drives;

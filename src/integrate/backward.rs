@@ -26,6 +26,9 @@ impl<S: OdeSystem<R, C> + ?Sized, const R: usize, const C: usize> OdeSystem<R, C
             Err(e) => Err(negate_times(e)),
         }
     }
+    fn project(&self, s: f64, x: &mut SMatrix<f64, R, C>) -> Result<bool, Error> {
+        self.0.project(-s, x).map_err(negate_times)
+    }
 }
 
 /// The error with its time (and step) negated: from `t` to `s = −t` or back.

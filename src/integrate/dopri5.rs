@@ -427,6 +427,12 @@ impl Dopri5 {
                             }
                         }
                     }
+                    // A constrained model moves the accepted state back onto its manifold;
+                    // the first stage of the next step (FSAL) is then evaluated there.
+                    let (mut y1, mut k7) = (y1, k7);
+                    if sys.project(t_new, &mut y1)? {
+                        k7 = super::driver::eval_finite(sys, run.stats(), t_c1, &y1)?;
+                    }
                     // dopri5.f's CONTRO coefficients, built only if the run needs them.
                     let seg = || {
                         let ydiff = y1 - x;

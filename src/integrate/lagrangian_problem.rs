@@ -450,6 +450,10 @@ pub(crate) fn simulate<S: Solver + ?Sized, L: Lagrangian<N> + ?Sized, const N: u
         }
         let (mut q, mut qd) = columns(&before);
         let resume = action(t_r, &mut q, &mut qd);
+        // A constrained model puts the reset state back on its constraint manifold.
+        if let Err(error) = model.project_state(t_r, &mut q, &mut qd) {
+            return Err(fail(merged, error));
+        }
         let after = second_order_state(&q, &qd);
         if !after.iter().all(|v| v.is_finite()) {
             let error = Error::NonFinite {

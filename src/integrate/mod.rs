@@ -194,11 +194,27 @@ pub trait OdeSystem<const R: usize, const C: usize = 1> {
     /// # Errors
     /// Whatever the model cannot evaluate; returned unchanged in [`Failure::error`].
     fn rhs(&self, t: f64, x: &SMatrix<f64, R, C>) -> Result<SMatrix<f64, R, C>, Error>;
+
+    /// Moves a state just accepted by an integrator back onto an invariant manifold of the
+    /// system, in place, and says whether it changed it (a method with a first-same-as-last
+    /// stage then evaluates the right-hand side again). Called after every accepted step,
+    /// before the step is recorded. The default does nothing; [`SecondOrder`] forwards to
+    /// [`Lagrangian::project_state`], which a constrained model overrides.
+    ///
+    /// # Errors
+    /// Whatever keeps the state from being projected; the run ends with it.
+    fn project(&self, t: f64, x: &mut SMatrix<f64, R, C>) -> Result<bool, Error> {
+        let _ = (t, x);
+        Ok(false)
+    }
 }
 
 impl<T: OdeSystem<R, C> + ?Sized, const R: usize, const C: usize> OdeSystem<R, C> for &T {
     fn rhs(&self, t: f64, x: &SMatrix<f64, R, C>) -> Result<SMatrix<f64, R, C>, Error> {
         (**self).rhs(t, x)
+    }
+    fn project(&self, t: f64, x: &mut SMatrix<f64, R, C>) -> Result<bool, Error> {
+        (**self).project(t, x)
     }
 }
 
@@ -275,6 +291,15 @@ impl<L: Lagrangian<N> + ?Sized, const N: usize> OdeSystem<N, 2> for SecondOrder<
         let qd: SVector<f64, N> = x.fixed_columns::<1>(1).into_owned();
         let qdd = self.model.accelerations(t, &q, &qd)?;
         Ok(second_order_state(&qd, &qdd))
+    }
+    fn project(&self, t: f64, x: &mut SMatrix<f64, N, 2>) -> Result<bool, Error> {
+        let mut q: SVector<f64, N> = x.fixed_columns::<1>(0).into_owned();
+        let mut qd: SVector<f64, N> = x.fixed_columns::<1>(1).into_owned();
+        let moved = self.model.project_state(t, &mut q, &mut qd)?;
+        if moved {
+            *x = second_order_state(&q, &qd);
+        }
+        Ok(moved)
     }
 }
 

@@ -111,7 +111,8 @@ impl Rk4 {
                 let k3 =
                     eval_finite(sys, st, tm, &(x + k2 * (0.5 * h))).map_err(|e| trial(e, tm))?;
                 let k4 = eval_finite(sys, st, t_c1, &(x + k3 * h)).map_err(|e| trial(e, t_c1))?;
-                let y1 = x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
+                let mut y1 = x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
+                sys.project(t_new, &mut y1)?;
                 let f1 = eval_finite(sys, st, t_c1, &y1).map_err(|e| trial(e, t_c1))?;
                 st.accepted += 1;
                 let seg = || Segment::hermite(t, h, &x, &y1, &k1, &f1);

@@ -289,6 +289,8 @@ trait Derivatives<const R: usize, const C: usize> {
         f0: &SMatrix<f64, R, C>,
         stats: &mut Stats,
     ) -> Result<(Self::Jacobian, SMatrix<f64, R, C>), Error>;
+    /// [`OdeSystem::project`] of the system.
+    fn project(&self, t: f64, x: &mut SMatrix<f64, R, C>) -> Result<bool, Error>;
 }
 
 /// A Jacobian `J = ∂f/∂x` as a step uses it: `J·v` (for the initial step), and the
@@ -403,6 +405,9 @@ impl<L: Lagrangian<N> + ?Sized, const N: usize> Derivatives<N, 2> for Lagrange<'
     fn rhs(&self, t: f64, x: &SMatrix<f64, N, 2>) -> Result<SMatrix<f64, N, 2>, Error> {
         self.0.rhs(t, x)
     }
+    fn project(&self, t: f64, x: &mut SMatrix<f64, N, 2>) -> Result<bool, Error> {
+        self.0.project(t, x)
+    }
     fn derivatives(
         &self,
         t: f64,
@@ -439,6 +444,9 @@ impl<D: Derivatives<R, C>, const R: usize, const C: usize> Derivatives<R, C>
             Err(e) => Err(negate_times(e)),
         }
     }
+    fn project(&self, s: f64, x: &mut SMatrix<f64, R, C>) -> Result<bool, Error> {
+        self.0.project(-s, x).map_err(negate_times)
+    }
     fn derivatives(
         &self,
         s: f64,
@@ -460,6 +468,9 @@ impl<S: OdeJacobian<R> + ?Sized, const R: usize> Derivatives<R, 1> for Exact<'_,
     fn rhs(&self, t: f64, x: &SVector<f64, R>) -> Result<SVector<f64, R>, Error> {
         self.0.rhs(t, x)
     }
+    fn project(&self, t: f64, x: &mut SVector<f64, R>) -> Result<bool, Error> {
+        self.0.project(t, x)
+    }
     fn derivatives(
         &self,
         t: f64,
@@ -480,6 +491,9 @@ impl<S: OdeSystem<R, C> + ?Sized, const R: usize, const C: usize> Derivatives<R,
     type Jacobian = SMatrix<f64, R, R>;
     fn rhs(&self, t: f64, x: &SMatrix<f64, R, C>) -> Result<SMatrix<f64, R, C>, Error> {
         self.0.rhs(t, x)
+    }
+    fn project(&self, t: f64, x: &mut SMatrix<f64, R, C>) -> Result<bool, Error> {
+        self.0.project(t, x)
     }
     fn derivatives(
         &self,
@@ -950,6 +964,9 @@ impl Rodas4 {
                                     hnew = hnew.min(h_try);
                                 }
                                 run.stats().accepted += 1;
+                                // A constrained model moves the state back onto its manifold.
+                                let mut y1 = y1;
+                                derivs.project(t_new, &mut y1)?;
                                 let [c2, c3] = dense;
                                 let seg = || Segment {
                                     t0: t,
