@@ -256,6 +256,12 @@ where
     fn rhs(&self, t: f64, x: &SMatrix<f64, N, C>) -> Result<SMatrix<f64, N, C>, Error> {
         self.0.rhs(t, x)
     }
+    // The sensitivity system keeps `OdeSystem::project`'s default (no invariant manifold):
+    // a constrained model's projection would have to carry its tangent into the sensitivity
+    // columns as well, which the forward sensitivities do not do.
+    fn project(&self, t: f64, x: &mut SMatrix<f64, N, C>) -> Result<bool, Error> {
+        self.0.project(t, x)
+    }
     fn derivatives(
         &self,
         t: f64,
