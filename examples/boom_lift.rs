@@ -432,7 +432,7 @@ mod app {
             },
             "comparison": scenario::comparison(s).iter().map(|r| serde_json::json!({
                 "quantity": r.quantity, "paper": r.paper, "ours": r.ours,
-                "unit": r.unit, "note": r.note,
+                "unit": r.unit, "basis": r.basis.label(), "note": r.note,
             })).collect::<Vec<_>>(),
         });
         // The summary's fields are also at the top level, for simple consumers.

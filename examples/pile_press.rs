@@ -252,7 +252,10 @@ mod app {
             Err(e) => return Err(write_failure(&args.out, &run, e, &metadata).into()),
         };
         std::fs::create_dir_all(&args.out).map_err(|e| io_err(&args.out, e))?;
-        let table = comparison(&model, &summary);
+        let table = match comparison(&model, &run, &summary) {
+            Ok(t) => t,
+            Err(e) => return Err(write_failure(&args.out, &run, e, &metadata).into()),
+        };
         print!("{table}");
         println!(
             "\n{} samples, {solver}: {} accepted steps ({} rejected), {} right-hand sides, {} \
@@ -541,8 +544,12 @@ mod app {
 
     /// The comparison table (Markdown), also written to DIR/comparison.md: rendered by the
     /// library, so that the docs' copy can be checked against a run (tests/pile_press_docs.rs).
-    fn comparison(model: &PilePress, s: &Summary) -> String {
-        lagrangian::models::pile_press::comparison::comparison_markdown(model, s)
+    fn comparison(
+        model: &PilePress,
+        run: &PilePressRun,
+        s: &Summary,
+    ) -> Result<String, lagrangian::Error> {
+        lagrangian::models::pile_press::comparison::comparison_markdown(model, run, s)
     }
 
     /// pile_press.csv: every output at every sample; header and values from one column list.

@@ -290,45 +290,52 @@ fn conservative_variant_conserves_energy_along_a_run() {
     );
 }
 
-/// The calibrated scenario, run once (≈ 0.4 s in release), checked against the paper. Most
-/// targets here are the ones the drive constants were calibrated to, so this is a regression
-/// test of the calibration; the independent checks are the static, energy and closed-form tests.
+/// The calibrated scenario, run once (≈ 0.4 s in release): the rows the drive constants were
+/// **fitted** to (docs/models/pile-press.md, "Inventory"), as regression tests of the
+/// calibrations, each with its achieved margin beside the asserted one. The held-out rows are
+/// in tests/pile_press_held_out.rs; the independent checks are the static, energy and
+/// closed-form tests.
 #[test]
 fn calibrated_scenario_reproduces_the_paper() {
     let m = model();
     let run = m.simulate().unwrap();
     let s = run.summary(&m).unwrap();
-    // Table 2, start of lifting: k = 1.19 (F_max 9354.8 N about 7848 N).
+    // Table 2, start of lifting, k = 1.19: fitted (the hoist relief torque by bisection on it,
+    // 163.8 N·m rounded to 164). Asserted ±0.0005, achieved +0.0002 (1.1902).
     assert!(
-        (s.k_dyn_start - 1.19).abs() <= 0.02,
+        (s.k_dyn_start - 1.19).abs() <= 5e-4,
         "k_start = {}",
         s.k_dyn_start
     );
-    assert!((s.rope_force_max_start_n - 9354.8).abs() / 9354.8 < 0.01);
-    // Text: hoist motor 52.6 rad/s, settled within 4 s; slewing motor mean 51 rad/s, peak 57.3
-    // rad/s near 0.4 s.
-    assert!((s.hoist_motor_speed_steady_rad_s - 52.6).abs() < 0.1);
-    assert!(s.hoist_motor_settle_time_s <= 4.0);
-    assert!((s.slew_motor_speed_mean_rad_s - 51.0).abs() < 0.2);
-    assert!((s.slew_motor_speed_max_rad_s - 57.3).abs() < 0.3);
-    assert!((s.slew_motor_speed_max_t_s - 0.4).abs() < 0.05);
-    // Table 1 for every footstep, sector, entry and exit: the issue asks for 5 %; the fit gives
-    // 1.9 % along the simulated run (the slew stops at 175°, short of the last sector's 180°).
+    // F_max = k·F_mean of the same window: fitted with k. Asserted ±0.05 %, achieved +0.005 %
+    // (9355.28 N against 9354.8 N).
+    assert!((s.rope_force_max_start_n - 9354.8).abs() / 9354.8 < 5e-4);
+    // Δ = F_max − F_mean, start: fitted with k. Asserted ±1.0 %, achieved −0.79 % (1494.9 N
+    // against 1506.8 N; the window mean is 12 N above m₄g/a).
+    assert!(
+        (s.rope_force_excess_start_n - 1506.8).abs() / 1506.8 < 0.01,
+        "{}",
+        s.rope_force_excess_start_n
+    );
+    // The slewing drive's droop, relief torque and lever ramp (grid search) and its set-point:
+    // fitted to the motor's mean 51 rad/s (asserted ±0.1 %, achieved −0.05 %), its peak
+    // 57.3 rad/s (asserted ±0.01 %, achieved +0.002 %) and the peak's time 0.4 s (asserted
+    // ±5 ms, achieved −2 ms).
+    assert!((s.slew_motor_speed_mean_rad_s - 51.0).abs() / 51.0 < 1e-3);
+    assert!((s.slew_motor_speed_max_rad_s - 57.3).abs() / 57.3 < 1e-4);
+    assert!((s.slew_motor_speed_max_t_s - 0.4).abs() < 0.005);
+    // The hoist motor's steady speed is the scenario's set-point 52.6 rad/s (an input), less
+    // the droop's speed error at the holding torque: asserted ±0.05 %, achieved −0.03 %.
+    assert!((s.hoist_motor_speed_steady_rad_s - 52.6).abs() / 52.6 < 5e-4);
+    // Table 1 for every footstep, sector, entry and exit: the 4-parameter least-squares fit of
+    // G_m, L_h and the spacings to these 24 values. Asserted 2.0 %, achieved 1.86 % along the
+    // simulated run (the slew stops at 175°, short of the last sector's 180°).
     assert_eq!(s.table1.len(), 12);
     for r in &s.table1 {
         for d in r.deviation_percent {
-            assert!(d.abs() < 2.5, "{r:?}");
+            assert!(d.abs() < 2.0, "{r:?}");
         }
     }
-    // After the slewing brake at the paper's 30 s: Table 2's k = 1.03, to the ±0.02 asked of the
-    // calibration (ours converges to ≈ 1.017 as the brake becomes ideal; docs explain the gap).
-    assert!(
-        (s.k_dyn_slew_brake - 1.03).abs() <= 0.02,
-        "k_brake = {}",
-        s.k_dyn_slew_brake
-    );
-    // The static mean is m4·g/a and is restored after the brake.
-    assert!((s.rope_force_mean_slew_brake_n - 7848.0).abs() < 5.0);
     // Quasi-static footstep forces sum to G at every sample; the dynamic ones to G − m4·g + V.
     let p = m.params();
     let g = p.g_m + (p.m2 + p.m3 + p.m4) * p.g;
@@ -340,7 +347,7 @@ fn calibrated_scenario_reproduces_the_paper() {
         assert!((sum_dyn - (g - p.m4 * p.g + v)).abs() < 1e-9 * g);
     }
     // The hook load (elastic part) balances the pile's weight and inertia along the rope at rest
-    // after the run: the pile hangs still again.
+    // after the run: the pile hangs still again (the sway's pendulum tension remains).
     let last = run.samples.last().unwrap();
     assert!((last.rope_fall_force - 7848.0).abs() < 20.0);
 }
@@ -571,10 +578,14 @@ fn sway_plane_turns_against_the_boom_at_the_slewing_rate() {
     assert!(q4_quarter < part * q4_early);
     // After two quarter turns the swing lies across the boom again.
     assert!(q4_half > 1.5 * q4_quarter);
-    // The summary's window maxima are those of the windows it names.
-    let [w3, w4] = s.sway_windows_s;
-    assert_eq!(s.sway_q3_window_max_rad, absmax(2, w3[0], w3[1]));
-    assert_eq!(s.sway_q4_window_max_rad, absmax(3, w4[0], w4[1]));
+    // The summary's window maxima, recomputed on windows of this test's own (from the slewing
+    // motor's mean through the gear, not the summary's mean q̇₆ or its `sway_windows_s`): the
+    // maxima lie inside both versions of the windows (12.0 s in 7.7–23.1 s, 28.1 s in
+    // 23.1–30 s), so they agree to rounding.
+    let stop = m.scenario().slew_stop;
+    let (q3w, q4w) = (absmax(2, 0.5 * q, 1.5 * q), absmax(3, 1.5 * q, stop));
+    assert!((s.sway_q3_window_max_rad - q3w).abs() < 1e-12, "{q3w}");
+    assert!((s.sway_q4_window_max_rad - q4w).abs() < 1e-12, "{q4w}");
 }
 
 #[test]

@@ -9,7 +9,7 @@
 
 use lagrangian::linear::DampedModeKind;
 use lagrangian::models::pile_press::comparison::{
-    comparison_markdown, comparison_rows, hook_reading_markdown,
+    comparison_markdown, comparison_rows, hook_reading_markdown, CurveFigures,
 };
 use lagrangian::models::pile_press::{HookStiffness, PilePress, PilePressParams, Scenario};
 
@@ -35,7 +35,7 @@ fn rendered() -> (String, String) {
     // The example's default `--solver auto`.
     let (run, _) = m.simulate_auto().unwrap();
     let s = run.summary(&m).unwrap();
-    let table = comparison_markdown(&m, &s);
+    let table = comparison_markdown(&m, &run, &s).unwrap();
     let modes = lagrangian::linear::format_mode_table(&s.modes);
     let file = format!("{table}\n{modes}");
     (table, file)
@@ -77,8 +77,9 @@ fn docs_comparison_tables_are_what_the_code_prints() {
 #[test]
 fn every_row_has_a_reason_and_a_finite_difference() {
     let m = PilePress::new(PilePressParams::zyj860b(), Scenario::paper()).unwrap();
-    let s = m.simulate().unwrap().summary(&m).unwrap();
-    let rows = comparison_rows(&s);
+    let run = m.simulate().unwrap();
+    let s = run.summary(&m).unwrap();
+    let rows = comparison_rows(&s, &CurveFigures::from_run(&m, &run).unwrap());
     assert!(rows.len() >= 25);
     for r in &rows {
         assert!(!r.reason.is_empty() && !r.reason.contains('\n'), "{r:?}");

@@ -22,6 +22,9 @@ mod boom_lift;
 #[path = "boom_lift_geometry.rs"]
 mod boom_lift_geometry;
 #[cfg(feature = "models")]
+#[path = "boom_lift_held_out.rs"]
+mod boom_lift_held_out;
+#[cfg(feature = "models")]
 #[path = "boom_lift_hydraulic.rs"]
 mod boom_lift_hydraulic;
 #[cfg(feature = "models")]
@@ -84,6 +87,9 @@ mod pile_press_closed_form;
 #[cfg(feature = "models")]
 #[path = "pile_press_docs.rs"]
 mod pile_press_docs;
+#[cfg(feature = "models")]
+#[path = "pile_press_held_out.rs"]
+mod pile_press_held_out;
 #[cfg(feature = "models")]
 #[path = "pile_press_rigid.rs"]
 mod pile_press_rigid;

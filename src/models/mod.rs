@@ -63,3 +63,29 @@ impl<T> From<SimulationFailure<T>> for Error {
         f.error
     }
 }
+
+/// What a paper's value is to a model, in the comparison tables of both machines
+/// (`pile_press::comparison`, `boom_lift::scenario::comparison`): every row says whether the
+/// paper's value went into the model, was the target of a calibration, or is a prediction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Basis {
+    /// The paper's value is a model input, or follows exactly from the inputs (the static
+    /// equilibrium, a set-point).
+    Input,
+    /// A calibration targeted this value (or a value it determines exactly, as `F_max` and `k`
+    /// of one window): its agreement is by construction, not a reproduction.
+    Fitted,
+    /// Used in no fit: the row is a prediction of the model.
+    HeldOut,
+}
+
+impl Basis {
+    /// The label of the comparison tables' `basis` column.
+    pub fn label(self) -> &'static str {
+        match self {
+            Basis::Input => "input",
+            Basis::Fitted => "fitted to this row",
+            Basis::HeldOut => "held out",
+        }
+    }
+}

@@ -13,7 +13,7 @@ use crate::integrate::{
     MAX_GRID_SAMPLES,
 };
 use crate::linear::{mode_table, ModeRow};
-use crate::models::SimulationFailure;
+use crate::models::{Basis, SimulationFailure};
 use crate::Error;
 
 /// The paper's lifting speed of the platform [m/s] (Fig. 20 and the data of Fig. 1).
@@ -179,6 +179,43 @@ pub struct Summary {
     /// Mean boom angular velocity over 4–12 s [rad/s] (Fig. 14).
     #[cfg_attr(feature = "io", serde(rename = "boom_omega_plateau_rad_s"))]
     pub boom_omega_plateau: f64,
+    /// Peak |T_z| of the rear wheels at their axle [N·m] (Fig. 8: no number).
+    #[cfg_attr(feature = "io", serde(rename = "rear_Tz_max_Nm"))]
+    pub rear_tz_max: f64,
+    /// Half the peak-to-peak vertical force of the turntable–chassis joint (the body, Fig. 10)
+    /// over 0–3 s \[N\].
+    #[cfg_attr(feature = "io", serde(rename = "body_Fy_start_amplitude_N"))]
+    pub body_fy_start_amplitude: f64,
+    /// The same over 12 s – t_end \[N\].
+    #[cfg_attr(feature = "io", serde(rename = "body_Fy_stop_amplitude_N"))]
+    pub body_fy_stop_amplitude: f64,
+    /// Peak |F_x| of the turntable–chassis joint \[N\] (Fig. 9).
+    #[cfg_attr(feature = "io", serde(rename = "body_Fx_max_N"))]
+    pub body_fx_max: f64,
+    /// Moment of the turntable–chassis joint, mean over 3.5–4.5 s [N·m] (Fig. 11).
+    #[cfg_attr(feature = "io", serde(rename = "body_Tz_4s_Nm"))]
+    pub body_tz_4s: f64,
+    /// The same, mean over 11.5–12 s [N·m] (Fig. 11: "inclined curve" over 4–12 s).
+    #[cfg_attr(feature = "io", serde(rename = "body_Tz_12s_Nm"))]
+    pub body_tz_12s: f64,
+    /// Half the peak-to-peak boom-root moment over 0–3 s [N·m] (Fig. 13).
+    #[cfg_attr(feature = "io", serde(rename = "boom_Tz_start_amplitude_Nm"))]
+    pub boom_tz_start_amplitude: f64,
+    /// Half the peak-to-peak boom-root force normal to the boom over 0–3 s \[N\] (Fig. 12).
+    #[cfg_attr(feature = "io", serde(rename = "boom_normal_force_start_amplitude_N"))]
+    pub boom_normal_force_start_amplitude: f64,
+    /// Mean piston velocity over 4–12 s [m/s] (Fig. 17; eq. (9) gives 0.045).
+    #[cfg_attr(feature = "io", serde(rename = "piston_velocity_plateau_m_s"))]
+    pub piston_velocity_plateau: f64,
+    /// Peak |a_y| of the platform over 0–3 s [m/s²] (Fig. 21).
+    #[cfg_attr(feature = "io", serde(rename = "platform_ay_start_peak_m_s2"))]
+    pub platform_ay_start_peak: f64,
+    /// Peak |a_y| of the platform over 4–12 s [m/s²] (Fig. 21: "close to 0").
+    #[cfg_attr(feature = "io", serde(rename = "platform_ay_plateau_peak_m_s2"))]
+    pub platform_ay_plateau_peak: f64,
+    /// Peak |a_y| of the platform over 12 s – t_end [m/s²].
+    #[cfg_attr(feature = "io", serde(rename = "platform_ay_stop_peak_m_s2"))]
+    pub platform_ay_stop_peak: f64,
     /// Largest |ΣF_y(wheels) − W − Σ m a_y| / W over the samples.
     #[cfg_attr(feature = "io", serde(rename = "reaction_balance_residual_max"))]
     pub reaction_balance_residual_max: f64,
@@ -485,6 +522,9 @@ fn summarize_with_modes(
     let force = col(&|s| s.cylinder.force);
     let boom_axial = col(&|s| s.boom_root_local.fx);
     let boom_fx = col(&|s| s.boom_root.fx);
+    let body_fy = col(&|s| s.turntable_joint.fy);
+    let body_tz = col(&|s| s.turntable_joint.tz);
+    let ay = col(&|s| s.platform_acceleration[1]);
     let w = lift.total_weight();
     let balance = samples
         .iter()
@@ -542,6 +582,24 @@ fn summarize_with_modes(
             / lift.params().cylinder.area,
         cylinder_stroke: last.cylinder.stroke,
         boom_omega_plateau: window_stats(&t, &omega, 4.0, 12.0)?.mean,
+        rear_tz_max: window_stats(&t, &col(&|s| s.rear_wheels.tz.abs()), full.0, full.1)?.max,
+        body_fy_start_amplitude: window_stats(&t, &body_fy, 0.0, 3.0)?.amplitude(),
+        body_fy_stop_amplitude: window_stats(&t, &body_fy, 12.0, t_end)?.amplitude(),
+        body_fx_max: window_stats(&t, &col(&|s| s.turntable_joint.fx), full.0, full.1)?.peak_abs(),
+        body_tz_4s: window_stats(&t, &body_tz, 3.5, 4.5)?.mean,
+        body_tz_12s: window_stats(&t, &body_tz, 11.5, 12.0)?.mean,
+        boom_tz_start_amplitude: window_stats(&t, &col(&|s| s.boom_root.tz), 0.0, 3.0)?.amplitude(),
+        boom_normal_force_start_amplitude: window_stats(
+            &t,
+            &col(&|s| s.boom_root_local.fy),
+            0.0,
+            3.0,
+        )?
+        .amplitude(),
+        piston_velocity_plateau: window_stats(&t, &col(&|s| s.cylinder.velocity), 4.0, 12.0)?.mean,
+        platform_ay_start_peak: window_stats(&t, &ay, 0.0, 3.0)?.peak_abs(),
+        platform_ay_plateau_peak: window_stats(&t, &ay, 4.0, 12.0)?.peak_abs(),
+        platform_ay_stop_peak: window_stats(&t, &ay, 12.0, t_end)?.peak_abs(),
         reaction_balance_residual_max: balance,
         newton_euler_residual_max: newton,
         modes,
@@ -562,6 +620,8 @@ pub struct ComparisonRow {
     /// Where the paper's value comes from (figure or text), or what it says where it gives no
     /// number.
     pub source: &'static str,
+    /// Input, fitted to this row (a calibrated number or a reading chosen on it) or held out.
+    pub basis: Basis,
     /// The one-line reason for the difference (or for the agreement: a calibrated row is not a
     /// validation). Details in docs/models/boom-lift.md §7.
     pub note: &'static str,
@@ -582,12 +642,14 @@ impl ComparisonRow {
 ///
 /// [`docs/models/boom-lift.md`]: https://github.com/lagrangian-rs/lagrangian/blob/main/docs/models/boom-lift.md
 pub fn comparison(s: &Summary) -> Vec<ComparisonRow> {
-    let row = |quantity, paper, ours, unit, source, note| ComparisonRow {
+    use Basis::{Fitted, HeldOut, Input};
+    let row = |quantity, paper, ours, unit, source, basis, note| ComparisonRow {
         quantity,
         paper,
         ours,
         unit,
         source,
+        basis,
         note,
     };
     let w = s.total_weight;
@@ -598,6 +660,7 @@ pub fn comparison(s: &Summary) -> Vec<ComparisonRow> {
             s.platform_vy_plateau,
             "m/s",
             "Fig. 20, Fig. 1 data",
+            Fitted,
             "calibrated (base-pin height A_y): agreement by construction",
         ),
         row(
@@ -606,7 +669,8 @@ pub fn comparison(s: &Summary) -> Vec<ComparisonRow> {
             s.oscillation_decay_time,
             "s",
             "text on Figs. 5, 20",
-            "SD1 bending mode, not calibrated; ours: v_y within 5 % of 0.25 m/s of rigid",
+            Fitted,
+            "SD1 reading and start chosen on it (§7 (c)); ours: v_y within 5 % of 0.25 m/s of rigid",
         ),
         row(
             "ΣF_y max (front frame carrying all)",
@@ -614,6 +678,7 @@ pub fn comparison(s: &Summary) -> Vec<ComparisonRow> {
             s.front_clamp_fy_max,
             "N",
             "Fig. 5, front wheels",
+            HeldOut,
             "ΣF_y = W + Σmÿ; paper's machine ≈ 4 % heavier or mass counted twice",
         ),
         row(
@@ -622,6 +687,7 @@ pub fn comparison(s: &Summary) -> Vec<ComparisonRow> {
             s.front_clamp_fy_max / w,
             "W",
             "Figs. 5, 7",
+            HeldOut,
             "ours ΣF_y max / W: no support split can give 1.72 (§7 (a))",
         ),
         row(
@@ -630,7 +696,8 @@ pub fn comparison(s: &Summary) -> Vec<ComparisonRow> {
             s.total_fy_start_amplitude,
             "N",
             "text on Fig. 5",
-            "ΣF_y half peak-to-peak; flow step into the SD1 bending mode",
+            Fitted,
+            "ΣF_y half peak-to-peak; the SD1 reading and start were chosen on it (§7 (c))",
         ),
         row(
             "ΔF_y after the stop, 12–15 s",
@@ -638,7 +705,8 @@ pub fn comparison(s: &Summary) -> Vec<ComparisonRow> {
             s.total_fy_stop_amplitude,
             "N",
             "text on Fig. 5",
-            "ΣF_y half peak-to-peak; the ramp-down's kinks at 12 and 14 s",
+            Fitted,
+            "ΣF_y half peak-to-peak, the ramp-down's kinks; SD1 reading chosen on it (§7 (c))",
         ),
         row(
             "F_x max",
@@ -646,6 +714,7 @@ pub fn comparison(s: &Summary) -> Vec<ComparisonRow> {
             s.front_clamp_fx_max,
             "N",
             "text on Fig. 5",
+            HeldOut,
             "Σmẍ of the luffing boom; same order",
         ),
         row(
@@ -654,6 +723,7 @@ pub fn comparison(s: &Summary) -> Vec<ComparisonRow> {
             s.front_clamp_tz_max,
             "N·m",
             "Fig. 6",
+            HeldOut,
             "moment about the front contact: our centre of mass is further back (§7 (e))",
         ),
         row(
@@ -662,6 +732,7 @@ pub fn comparison(s: &Summary) -> Vec<ComparisonRow> {
             s.front_clamp_tz_mean,
             "N·m",
             "Fig. 6",
+            HeldOut,
             "W·(x_f − x_cg): the mass distribution, which no source gives (§7 (e))",
         ),
         row(
@@ -670,6 +741,7 @@ pub fn comparison(s: &Summary) -> Vec<ComparisonRow> {
             s.front_clamp_tz_max - s.front_clamp_tz_mean,
             "N·m",
             "text on Fig. 6 (≈ 20 000)",
+            HeldOut,
             "the paper's own arithmetic 77 000 − 55 000; ours includes the slow rise",
         ),
         row(
@@ -678,7 +750,8 @@ pub fn comparison(s: &Summary) -> Vec<ComparisonRow> {
             s.front_clamp_tz_start_amplitude,
             "N·m",
             "text on Fig. 6",
-            "if the paper's ΔT is an amplitude: SD1 mode, 0–3 s",
+            Fitted,
+            "if the paper's ΔT is an amplitude: SD1 mode, 0–3 s; SD1 reading chosen on it",
         ),
         row(
             "ΔT_z after the stop",
@@ -686,6 +759,7 @@ pub fn comparison(s: &Summary) -> Vec<ComparisonRow> {
             s.front_clamp_tz_stop_amplitude,
             "N·m",
             "text on Fig. 6",
+            HeldOut,
             "half peak-to-peak over 12–15 s; includes the slow deceleration",
         ),
         row(
@@ -693,7 +767,8 @@ pub fn comparison(s: &Summary) -> Vec<ComparisonRow> {
             Some(0.585),
             s.cylinder_stroke,
             "m",
-            "eq. (9): 50·∫y dt",
+            "Fig. 16 (curve); eq. (9): 50·∫y dt",
+            Input,
             "imposed by the ideal cylinder (compliant: + change of oil compression)",
         ),
         row(
@@ -702,6 +777,7 @@ pub fn comparison(s: &Summary) -> Vec<ComparisonRow> {
             s.boom_axial_force_12s - s.boom_axial_force_4s,
             "N",
             "Fig. 12: F_x 'increasing until 12 s'",
+            HeldOut,
             "boom frame: rises with θ as gravity turns into the axis (global F_x stays ≈ 0)",
         ),
         row(
@@ -710,6 +786,7 @@ pub fn comparison(s: &Summary) -> Vec<ComparisonRow> {
             s.boom_omega_plateau,
             "rad/s",
             "Fig. 14: almost constant",
+            HeldOut,
             "the ideal cylinder's θ̇(t); shape only",
         ),
         row(
@@ -718,6 +795,7 @@ pub fn comparison(s: &Summary) -> Vec<ComparisonRow> {
             s.platform_rise,
             "m",
             "Fig. 19: curve only",
+            HeldOut,
             "no number printed",
         ),
         row(
@@ -726,7 +804,116 @@ pub fn comparison(s: &Summary) -> Vec<ComparisonRow> {
             s.cylinder_force_max,
             "N",
             "Fig. 15: curve only",
+            HeldOut,
             "no number printed",
+        ),
+        row(
+            "rear F_y max (two point supports)",
+            Some(87_000.0),
+            s.rear_fy_max,
+            "N",
+            "Fig. 7, rear wheels",
+            HeldOut,
+            "statically determinate split W·(x_f − x_cg)/(x_f − x_r) + dynamics; 1.32e5 + 8.7e4 > W (§7 (a))",
+        ),
+        row(
+            "rear T_z max (wheel axle)",
+            None,
+            s.rear_tz_max,
+            "N·m",
+            "Fig. 8: 'similar as in front wheels, but with different intensity'",
+            HeldOut,
+            "a wheel carries r_w·F_x at its axle, no moment at the contact (§4)",
+        ),
+        row(
+            "body F_y, half peak-to-peak 0–3 s",
+            None,
+            s.body_fy_start_amplitude,
+            "N",
+            "Fig. 10: 'higher oscillations that drop fast after 3 seconds'",
+            HeldOut,
+            "= ΣF_y less the fixed chassis' weight: the wheels' oscillation, as the paper says",
+        ),
+        row(
+            "body F_y, half peak-to-peak 12–15 s",
+            None,
+            s.body_fy_stop_amplitude,
+            "N",
+            "Fig. 10: 'some small oscillations due to stoppage'",
+            HeldOut,
+            "= ΣF_y less the chassis' weight; smaller than the start's, as the paper says",
+        ),
+        row(
+            "body F_x max",
+            None,
+            s.body_fx_max,
+            "N",
+            "Fig. 9: curve only",
+            HeldOut,
+            "= the wheels' F_x (the chassis does not move): the luffing boom's Σmẍ",
+        ),
+        row(
+            "body T_z, 4 s → 12 s",
+            None,
+            s.body_tz_12s - s.body_tz_4s,
+            "N·m",
+            "Fig. 11: 'inclined curve … due to change of distance of Load Q'",
+            HeldOut,
+            "the basket's lever arm about the bearing shortens as the boom rises",
+        ),
+        row(
+            "boom T_z, half peak-to-peak 0–3 s",
+            None,
+            s.boom_tz_start_amplitude,
+            "N·m",
+            "Fig. 13: 'higher intensity, … dynamic in nature'",
+            HeldOut,
+            "boom root moment: the SD1 mode's force on the boom's lever",
+        ),
+        row(
+            "boom F_y (normal), half peak-to-peak 0–3 s",
+            None,
+            s.boom_normal_force_start_amplitude,
+            "N",
+            "Fig. 12: 'F(y) … higher intensity, … dynamic'",
+            HeldOut,
+            "boom frame, normal to the boom: carries SD1's force",
+        ),
+        row(
+            "piston velocity, 4–12 s",
+            Some(0.045),
+            s.piston_velocity_plateau,
+            "m/s",
+            "Fig. 17 'corresponds to lifting Ramp function'; eq. (9): 50·0.0009",
+            Input,
+            "imposed by the ideal cylinder",
+        ),
+        row(
+            "platform |a_y| max, 0–3 s",
+            None,
+            s.platform_ay_start_peak,
+            "m/s²",
+            "Fig. 21: 'oscillations at the start … higher frequencies and amplitudes'",
+            HeldOut,
+            "the flow step into the SD1 mode (and the platform's 5.6 Hz mode)",
+        ),
+        row(
+            "platform |a_y| max, 4–12 s",
+            None,
+            s.platform_ay_plateau_peak,
+            "m/s²",
+            "Fig. 21: 'between 4 s < t < 12 s acceleration is close to 0'",
+            HeldOut,
+            "the lift at constant flow",
+        ),
+        row(
+            "platform |a_y| max, 12–15 s",
+            None,
+            s.platform_ay_stop_peak,
+            "m/s²",
+            "Fig. 21: amplitudes 'drop significantly at the end of process'",
+            HeldOut,
+            "the ramp-down's kinks at 12 and 14 s",
         ),
     ]
 }
@@ -746,12 +933,13 @@ pub fn format_value(v: f64) -> String {
     }
 }
 
-/// The comparison as a Markdown table (quantity, paper, ours, difference, reason): what the
+/// The comparison as a Markdown table (quantity, paper, ours, difference, basis, reason): what the
 /// example prints and writes to `comparison.md`, and what docs/models/boom-lift.md §7 holds
 /// (a test checks that the two agree).
 pub fn comparison_markdown(rows: &[ComparisonRow]) -> String {
-    let mut out =
-        String::from("| quantity | paper | ours | difference | reason |\n|---|---|---|---|---|\n");
+    let mut out = String::from(
+        "| quantity | paper | ours | difference | basis | reason |\n|---|---|---|---|---|---|\n",
+    );
     for r in rows {
         let paper = match r.paper {
             Some(p) => format!("{} {} ({})", format_value(p), r.unit, r.source),
@@ -763,12 +951,13 @@ pub fn comparison_markdown(rows: &[ComparisonRow]) -> String {
             (None, None) => "—".to_string(),
         };
         out.push_str(&format!(
-            "| {} | {} | {} {} | {} | {} |\n",
+            "| {} | {} | {} {} | {} | {} | {} |\n",
             r.quantity,
             paper,
             format_value(r.ours),
             r.unit,
             diff,
+            r.basis.label(),
             r.note
         ));
     }
@@ -873,7 +1062,8 @@ pub fn comparison_document(
     opts: &RunOptions,
 ) -> Result<String, Error> {
     Ok(format!(
-        "{}\nThe same figures for SD1's readings and the cylinder models (`scenario::variants`):\n\n{}",
+        "{}\nThe same figures for SD1's readings and the cylinder models (`scenario::variants`); \
+         the default's reading and start were chosen on these columns, so they are fitted:\n\n{}",
         comparison_markdown(&comparison(default_run)),
         variants_markdown(base, opts)?
     ))
