@@ -48,6 +48,8 @@ mod hostile_inputs;
 mod integrate_basic;
 #[path = "integrate_convergence.rs"]
 mod integrate_convergence;
+#[path = "integrate_dop853.rs"]
+mod integrate_dop853;
 #[path = "integrate_events.rs"]
 mod integrate_events;
 #[path = "integrate_failures.rs"]

@@ -52,13 +52,13 @@ const D7: f64 = 69997945.0 / 29380423.0;
 
 /// The rounding unit of dopri5.f (`WORK(1)` default): a step with `0.1·|h| ≤ |t|·UROUND` cannot
 /// advance `t` and is a step-size underflow.
-const UROUND: f64 = 2.3e-16;
+pub(crate) const UROUND: f64 = 2.3e-16;
 
 /// dopri5.f's `NSTIFF` default: the stiffness test runs every this many accepted steps (and at
 /// every step while it fires).
-const STIFFNESS_CHECK_EVERY: usize = 1000;
+pub(crate) const STIFFNESS_CHECK_EVERY: usize = 1000;
 /// Firings in a row (without six non-stiff steps between) after which the problem is stiff.
-const STIFF_STEPS: usize = 15;
+pub(crate) const STIFF_STEPS: usize = 15;
 
 /// The factor by which [`Dopri5`] shrinks the step after a trial stage failed (a non-finite
 /// stage state or derivative, or an error from the right-hand side): the step was too large for
@@ -66,7 +66,7 @@ const STIFF_STEPS: usize = 15;
 /// large. Hairer's RADAU5 halves the step on a singular iteration matrix; this is the default
 /// smallest step ratio `fac1` of dopri5.f, so that one failure shrinks at least as much as the
 /// worst error-based rejection.
-const STAGE_FAILURE_SHRINK: f64 = 0.2;
+pub(crate) const STAGE_FAILURE_SHRINK: f64 = 0.2;
 
 /// Trial steps with a failed stage allowed between two accepted steps; the next failure ends
 /// the run with the failure's error (timed at the last accepted step). `0.2¹⁵ ≈ 3e-11`: the
@@ -85,7 +85,7 @@ fn scaled_norm(v: impl Iterator<Item = f64> + Clone) -> f64 {
 }
 
 /// Why the stages of a trial step could not be completed.
-enum StageFailure {
+pub(crate) enum StageFailure {
     /// A stage's state was not finite.
     State { t: f64 },
     /// The right-hand side returned a non-finite value.
@@ -98,7 +98,7 @@ impl StageFailure {
     /// The error that ends a run at this failure, timed at `t_reached` (the last accepted
     /// step), after `tries` failed trial steps, the last of size `h`.
     #[cold]
-    fn into_error(self, t_reached: f64, h: f64, tries: usize) -> Error {
+    pub(crate) fn into_error(self, t_reached: f64, h: f64, tries: usize) -> Error {
         let (what, t_stage) = match self {
             StageFailure::Err { t, error } => return error.in_trial_stage(t_reached, t),
             StageFailure::State { t } => ("state", t),
@@ -195,11 +195,13 @@ impl Dopri5 {
         &self.opts
     }
 
-    /// HINIT of dopri5.f: the initial step from `‖x‖`, `‖f‖` and a second-derivative estimate
-    /// by one explicit Euler probe. `limit` keeps the probe before the next stop time.
+    /// HINIT of dopri5.f (and of dop853.f with `order` 8): the initial step from `‖x‖`, `‖f‖`
+    /// and a second-derivative estimate by one explicit Euler probe. `limit` keeps the probe
+    /// before the next stop time.
     #[allow(clippy::too_many_arguments)]
-    fn hinit<S: OdeSystem<R, C> + ?Sized, const R: usize, const C: usize>(
-        &self,
+    pub(crate) fn hinit<S: OdeSystem<R, C> + ?Sized, const R: usize, const C: usize>(
+        o: &Options,
+        order: i32,
         sys: &S,
         run: &mut Run<'_, '_, R, C>,
         t: f64,
@@ -208,7 +210,6 @@ impl Dopri5 {
         hmax: f64,
         limit: f64,
     ) -> Result<f64, Error> {
-        let o = &self.opts;
         let sk = |i: usize, xi: f64| o.atol.get(i) + o.rtol.get(i) * xi.abs();
         // Weighted norms scaled by their largest term: a state of 1e150 with a zero velocity
         // component squares to infinity otherwise (and then h = 0, an underflow at once).
@@ -268,7 +269,7 @@ impl Dopri5 {
         let h1 = if der12 <= 1e-15 {
             (h * 1e-3).max(1e-6)
         } else {
-            (0.01 / der12).powf(1.0 / 5.0)
+            (0.01 / der12).powf(1.0 / f64::from(order))
         };
         let h_new = (100.0 * h).min(h1).min(hmax);
         // A second-derivative estimate that overflows (a span of 1e-300 between stop times
@@ -303,7 +304,7 @@ impl Dopri5 {
             let mut h = match (k, o.initial_step, o.fixed_step) {
                 (_, _, Some(hf)) => hf,
                 (0, Some(h0), None) => h0.min(hmax),
-                _ => self.hinit(sys, run, t, &x, &k1, hmax, target - t)?,
+                _ => Self::hinit(o, 5, sys, run, t, &x, &k1, hmax, target - t)?,
             };
             if o.fixed_step.is_none() {
                 // Far from t = 0 the estimate can lie below what t resolves (at t = 1e15 a
@@ -441,6 +442,7 @@ impl Dopri5 {
                                 ydiff - k7 * h_try - bspl,
                                 (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * h_try,
                             ],
+                            hi: None,
                         }
                     };
                     if let Some(i) = run.accept(seg, t_new, &y1)? {

@@ -13,6 +13,8 @@
 //!   `(q₀, q̇₀)`, with [`LagrangianEvent`]s over `(t, q, q̇)` whose actions may change the state
 //!   and restart the run ([`Solution::restarts`]), and integrals along the run.
 //! * [`Rk4`] (fixed step) and [`Dopri5`] (adaptive, Hairer's DOPRI5), both [`Solver`]s.
+//! * [`Dop853`]: Hairer's DOP853, the explicit 8(5,3) pair with 7th-order dense output, for
+//!   tight tolerances (a [`Solver`] on the same driver and [`Options`]).
 //! * [`Solution`]: times and states, the dense interpolant, events, [`Stats`] and the
 //!   [`StopReason`]; a failed run returns a [`Failure`] that keeps the trajectory computed so far.
 //!
@@ -101,6 +103,7 @@
 //! [`docs/integrators.md`]: https://github.com/lagrangian-rs/lagrangian/blob/main/docs/integrators.md
 
 mod backward;
+mod dop853;
 mod dopri5;
 mod driver;
 mod lagrangian_problem;
@@ -110,6 +113,7 @@ mod rk4;
 mod rodas;
 mod solution;
 
+pub use dop853::Dop853;
 pub use dopri5::Dopri5;
 pub use lagrangian_problem::{LagrangianEvent, LagrangianProblem, Resume, DEFAULT_MAX_RESTARTS};
 pub use options::Options;

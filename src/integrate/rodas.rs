@@ -955,6 +955,7 @@ impl Rodas4 {
                                     t0: t,
                                     h: h_try,
                                     c: [x, y1 - x, c2, c3, SMatrix::zeros()],
+                                    hi: None,
                                 };
                                 if let Some(i) = run.accept(seg, t_new, &y1)? {
                                     return Ok(StopReason::Event(i));

@@ -8,13 +8,18 @@ use std::fmt;
 /// The interpolant of one accepted step on `[t0, t0 + h]`:
 /// `x(t0 + θh) = c0 + θ(c1 + (1−θ)(c2 + θ(c3 + (1−θ)c4)))`, the form of `CONTD5` in
 /// `dopri5.f`. For DOPRI5 this is Shampine's 4th-order dense output; with `c4 = 0` it is the
-/// cubic Hermite interpolant through both ends and their derivatives (used by RK4).
+/// cubic Hermite interpolant through both ends and their derivatives (used by RK4). With
+/// `hi = Some([c5, c6, c7])`, `c4` is replaced by `c4 + θ(c5 + (1−θ)(c6 + θc7))`: the degree-7
+/// form of `CONTD8` in `dop853.f` (DOP853's 7th-order dense output).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "io", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct Segment<const R: usize, const C: usize> {
     pub(crate) t0: f64,
     pub(crate) h: f64,
     pub(crate) c: [SMatrix<f64, R, C>; 5],
+    /// The three highest coefficients of DOP853's degree-7 interpolant (`None` for the others).
+    #[cfg_attr(feature = "io", serde(default))]
+    pub(crate) hi: Option<[SMatrix<f64, R, C>; 3]>,
 }
 
 impl<const R: usize, const C: usize> Segment<R, C> {
@@ -33,6 +38,7 @@ impl<const R: usize, const C: usize> Segment<R, C> {
             t0,
             h,
             c: [*x0, dx, bspl, dx - f1 * h - bspl, SMatrix::zeros()],
+            hi: None,
         }
     }
 
@@ -44,7 +50,13 @@ impl<const R: usize, const C: usize> Segment<R, C> {
         let theta = (t - self.t0) / self.h;
         let th1 = 1.0 - theta;
         let [c0, c1, c2, c3, c4] = &self.c;
-        c0 + (c1 + (c2 + (c3 + c4 * th1) * theta) * th1) * theta
+        match &self.hi {
+            None => c0 + (c1 + (c2 + (c3 + c4 * th1) * theta) * th1) * theta,
+            Some([c5, c6, c7]) => {
+                let inner = c4 + (c5 + (c6 + c7 * theta) * th1) * theta;
+                c0 + (c1 + (c2 + (c3 + inner * th1) * theta) * th1) * theta
+            }
+        }
     }
 }
 
