@@ -3,8 +3,8 @@
 //! grid of the paper's 15-s lifting scenario (docs/studies/boom_lift.toml), with its heat maps.
 //!
 //! ```text
-//! cargo run --release --features parallel --example boom_lift_study -- [--study FILE.toml]
-//!     [--out DIR] [--threads N] [--shard K/N | --merge N] [--quiet]
+//! cargo run --release --example boom_lift_study -- [--study FILE.toml]
+//!     [--out DIR [--force]] [--threads N] [--shard K/N | --merge N] [--quiet]
 //! ```
 //!
 //! - `--shard K/N` (or Slurm's `SLURM_ARRAY_TASK_ID`/`SLURM_ARRAY_TASK_COUNT`, or a Kubernetes

@@ -186,7 +186,7 @@ mod app {
         if let Some(study) = &cli.study {
             // The study's own command line (examples/support/study_cli.rs) with its defaults.
             #[cfg(feature = "parallel")]
-            super::study_cli::run_path(study, cli.out.clone())?;
+            super::study_cli::run_path(study, cli.out.clone(), cli.force)?;
             #[cfg(feature = "parallel")]
             std::process::exit(0);
             #[cfg(not(feature = "parallel"))]

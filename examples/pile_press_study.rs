@@ -4,8 +4,8 @@
 //! heat maps and line charts.
 //!
 //! ```text
-//! cargo run --release --features parallel --example pile_press_study -- [--study FILE.toml]
-//!     [--out DIR] [--threads N] [--shard K/N | --merge N] [--quiet]
+//! cargo run --release --example pile_press_study -- [--study FILE.toml]
+//!     [--out DIR [--force]] [--threads N] [--shard K/N | --merge N] [--quiet]
 //! ```
 //!
 //! - `--shard K/N` (or Slurm's `SLURM_ARRAY_TASK_ID`/`SLURM_ARRAY_TASK_COUNT`, or a Kubernetes

@@ -104,6 +104,17 @@ pub enum Error {
         /// What is wrong and what would be valid.
         message: String,
     },
+    /// A parameter study's setting or its results could not be used (feature `parallel`): a
+    /// shard setting (`--shard K/N`, or an array job's environment variables), a results file
+    /// read back for a merge, a merge of shards that are not of one study, a study's column
+    /// names. The study's own TOML file is a [`ParameterFile`](Error::ParameterFile).
+    Study {
+        /// Where: the setting (e.g. `--shard`, `environment variable SLURM_ARRAY_TASK_ID`,
+        /// `merge`) or the results file and line.
+        location: String,
+        /// What is wrong and what would be valid.
+        message: String,
+    },
     /// Writing a result file (a figure of feature `plot`, a CSV table of feature `io`) failed.
     OutputFile {
         /// The file (or the writer's name) involved.
@@ -296,6 +307,9 @@ impl fmt::Display for Error {
             Error::ParameterFile { location, message } => {
                 write!(f, "parameter file {location}: {message}")
             }
+            Error::Study { location, message } => {
+                write!(f, "study {location}: {message}")
+            }
             Error::OutputFile { path, message } => {
                 write!(f, "cannot write {path}: {message}")
             }
@@ -336,6 +350,28 @@ impl fmt::Display for Short {
         } else {
             write!(f, "{x:e}")
         }
+    }
+}
+
+/// A number as the crate's result files write it (the solution CSV of `output`, the studies'
+/// CSV): the shortest decimal that reads back as the same `f64` (Rust's `{}`, or `{:e}` for
+/// magnitudes outside `[1e-4, 1e15)`, so that `1e-300` is not 300 digits), with `.0` after a
+/// whole number so that a reader guessing types (pandas, DuckDB, Polars) takes the column as
+/// floating point. `NaN`, `inf`, `-inf` as Rust prints them (pandas and NumPy read all three).
+#[cfg_attr(not(any(feature = "io", feature = "parallel")), allow(dead_code))]
+pub(crate) fn round_trip(v: f64) -> String {
+    let a = v.abs();
+    if !v.is_finite() {
+        format!("{v}")
+    } else if v == 0.0 || (1e-4..1e15).contains(&a) {
+        let s = format!("{v}");
+        if s.contains('.') {
+            s
+        } else {
+            s + ".0"
+        }
+    } else {
+        format!("{v:e}")
     }
 }
 

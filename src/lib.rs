@@ -48,11 +48,80 @@
 //!
 //! See [`docs/dynamics.md`] in the repository for the derivation, and its [`examples/`] folder.
 //!
+//! # Constants in the energies: `f64` on the right
+//!
+//! The energies are generic over the dual type `D`, and Rust lets no crate define `f64 * D`
+//! (the `Mul` impl would be for a foreign type over a type parameter), so `0.5 * m * v * v`
+//! with `v: D` does not compile:
+//!
+//! ```compile_fail,E0277
+//! use lagrangian::DualScalar;
+//! fn kinetic<D: DualScalar>(m: f64, v: D) -> D {
+//!     0.5 * m * v * v // error[E0277]: cannot multiply `f64` by `D`
+//! }
+//! ```
+//!
+//! Gather the constants in one `f64` and put it on the right of the dual value, or make a dual
+//! constant with `D::from`; both are exact:
+//!
+//! ```
+//! use lagrangian::DualScalar;
+//! fn kinetic<D: DualScalar>(m: f64, v: D) -> D {
+//!     v * v * (0.5 * m) // or D::from(0.5 * m) * v * v
+//! }
+//! assert_eq!(kinetic(2.0, 3.0_f64), 9.0);
+//! ```
+//!
+//! # I want to … → use …
+//!
+//! The front doors are the [`Lagrangian`] trait, [`Dynamics`] and, to run a model in time,
+//! [`Solver::simulate`](integrate::Solver::simulate) over a
+//! [`LagrangianProblem`](integrate::LagrangianProblem) (or
+//! [`solve_lagrangian`](integrate::Solver::solve_lagrangian) for a plain run with no events).
+//! [`Solver::solve`](integrate::Solver::solve) with a [`Problem`](integrate::Problem) and its
+//! [`Event`](integrate::Event)s is the lower-level first-order route (any `ẋ = f(t, x)`, which
+//! the Lagrangian route runs on: hence the `2` of `Solution<N, 2>`, whose state is the `N × 2`
+//! matrix `[q | q̇]`, read with [`q`](integrate::Solution::q) and
+//! [`qd`](integrate::Solution::qd)).
+//!
+//! | I want to … | use |
+//! |---|---|
+//! | describe a machine by its energies `T`, `U`, `Φ` and forces `Q` | [`Lagrangian`] |
+//! | … by its rigid bodies' poses (centres of mass, orientations, inertias) | [`bodies`] |
+//! | … by mass-point and rotor positions | [`kinematics`] |
+//! | get `M`, the velocity terms, `q̈`, the energy and the power balance at a state | [`Dynamics`] |
+//! | run it in time, with output times, events (and actions that change the state) and integrals | [`integrate`]: [`Solver::simulate`](integrate::Solver::simulate) with [`Dopri5`](integrate::Dopri5), [`Rodas4`](integrate::Rodas4) (stiff) or [`Rk4`](integrate::Rk4) |
+//! | integrate any first-order ODE `ẋ = f(t, x)` | [`integrate`]: [`OdeSystem`](integrate::OdeSystem), [`Solver::solve`](integrate::Solver::solve) (lower-level) |
+//! | the static equilibrium, the linearisation (M, C, K), modes, receptances | [`linear`] |
+//! | peaks, means, dynamic coefficients of sampled results | [`analysis`] |
+//! | shape a command to cancel a mode's vibration (ZV, ZVD, EI) | [`shaping`] |
+//! | functions with exact derivatives where num-dual's are NaN | [`functions`] |
+//! | the papers' machines, and drive, brake and friction laws | [`models`] (the machines: feature `models`) |
+//! | write a CSV of a solution, with named columns and units; run metadata | `output` (feature `io`) |
+//! | draw SVG line charts | `plot` (feature `plot`) |
+//! | run a parameter study on all cores, shard it over a cluster | `study` (feature `parallel`) |
+//! | know what went wrong | [`Error`], the one error type |
+//!
+//! # Features
+//!
+//! Every feature-gated item is marked with its feature in these docs (on docs.rs, built with
+//! all features).
+//!
+//! | feature | default | what it adds |
+//! |---|---|---|
+//! | `models` | on | `models::pile_press` (ZYJ860B) and `models::boom_lift` (JLG 660SJ); `models::drives` is always there |
+//! | `plot` | on | `plot`: SVG figures (plotters) |
+//! | `io` | on | `output`, the models' TOML parameter files, JSON summaries, serde derives; with `parallel`: `study::spec` and with `models` too `study::machines`; with `plot`: `study::figure` |
+//! | `parallel` | on | `study`: parameter studies on rayon, with a progress bar (indicatif), CSV results |
+//! | `parquet` | off | `study::output::write_parquet` (the parquet crate, no arrow) |
+//!
 //! [`docs/dynamics.md`]: https://github.com/lagrangian-rs/lagrangian/blob/main/docs/dynamics.md
 //! [`examples/`]: https://github.com/lagrangian-rs/lagrangian/tree/main/examples
 
 #![warn(missing_docs)]
 #![warn(missing_debug_implementations)]
+// docs.rs (nightly rustdoc, `--cfg docsrs`): mark each feature-gated item with its feature.
+#![cfg_attr(docsrs, feature(doc_cfg))]
 
 // The README's usage example is compiled and run as a doctest.
 #[cfg(doctest)]
@@ -72,12 +141,15 @@ mod lagrangian;
 pub mod linear;
 pub mod models;
 #[cfg(feature = "io")]
+#[cfg_attr(docsrs, doc(cfg(feature = "io")))]
 pub mod output;
 #[cfg(feature = "plot")]
+#[cfg_attr(docsrs, doc(cfg(feature = "plot")))]
 pub mod plot;
 pub mod shaping;
 mod spd;
 #[cfg(feature = "parallel")]
+#[cfg_attr(docsrs, doc(cfg(feature = "parallel")))]
 pub mod study;
 
 pub use dynamics::{

@@ -22,7 +22,7 @@
 //! table.write(&mut csv, "in-memory CSV", &[Row { t: 0.5, q: [1.25, -0.1], force: 1.9e6 }])?;
 //! assert_eq!(
 //!     String::from_utf8(csv).unwrap(),
-//!     "t [s],q1_lift [m],q2_sway [rad],rope_force [N]\n5e-1,1.25e0,-1e-1,1.9e6\n"
+//!     "t [s],q1_lift [m],q2_sway [rad],rope_force [N]\n0.5,1.25,-0.1,1900000.0\n"
 //! );
 //! # Ok::<(), lagrangian::Error>(())
 //! ```
@@ -158,7 +158,9 @@ impl<'a, R: ?Sized> CsvTable<'a, R> {
         self.columns.is_empty()
     }
 
-    /// Writes the header and one line per row to `writer` (`name` names it in errors).
+    /// Writes the header and one line per row to `writer` (`name` names it in errors). Each
+    /// value is the shortest decimal that reads back as the same `f64` (`0.2`, `1900000.0`,
+    /// `1e-300`), as the studies' CSV writes it (`study::output::format_f64`).
     ///
     /// # Errors
     /// [`Error::OutputFile`] naming `name` if writing fails.
@@ -181,7 +183,11 @@ impl<'a, R: ?Sized> CsvTable<'a, R> {
         let mut cells: Vec<String> = Vec::with_capacity(self.columns.len());
         for row in rows {
             cells.clear();
-            cells.extend(self.columns.iter().map(|c| format!("{:e}", (c.value)(row))));
+            cells.extend(
+                self.columns
+                    .iter()
+                    .map(|c| crate::error::round_trip((c.value)(row))),
+            );
             w.write_record(&cells).map_err(|e| err(&e))?;
         }
         w.flush().map_err(|e| err(&e))
@@ -408,6 +414,9 @@ mod tests {
         table.write(&mut out, "memory", &rows).unwrap();
         let text = String::from_utf8(out).unwrap();
         let line = text.lines().nth(1).unwrap();
+        // The shortest round-trip decimals, as the studies' CSV (issue 29, item 7: this
+        // table wrote `0e0,3.0000000000000004e-1`).
+        assert_eq!(line, "0.0,0.30000000000000004,-1e-300,NaN,1e300");
         // Every value reads back as the same f64 (NaN as NaN).
         let back: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
         assert_eq!(back.len(), table.len());

@@ -12,8 +12,8 @@
 
 use lagrangian::analysis::{dynamic_coefficient, window_stats};
 use lagrangian::integrate::{
-    second_order_state, uniform_grid, Dopri5, OdeSystem, Options, Problem, Rk4, SecondOrder,
-    Solver, StopReason, MAX_GRID_SAMPLES,
+    second_order_state, uniform_grid, Dopri5, OdeSystem, Options, Problem, Rk4, Rodas4,
+    SecondOrder, Solver, StopReason, MAX_GRID_SAMPLES,
 };
 use lagrangian::kinematics::{self, Kinematics};
 use lagrangian::models::drives::Profile;
@@ -68,8 +68,15 @@ const HOSTILE: [f64; 5] = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.0, -1e-
 #[test]
 fn dopri5_refuses_nonsensical_tolerances() {
     let base = Options::default;
-    for v in HOSTILE.iter().copied().chain([1e-16, -1.0]) {
+    // Issue 28, item 11: rtol up to f64::MAX was accepted; at rtol ≥ 1 an error as large as
+    // the state passes the error test.
+    for v in HOSTILE
+        .iter()
+        .copied()
+        .chain([1e-16, -1.0, 1.0, 2.0, 1e300, f64::MAX])
+    {
         assert_refused(Dopri5::new(base().rtol(v)), "rtol");
+        assert_refused(Rodas4::new(base().rtol(v)), "rtol");
         assert_refused(Dopri5::new(base().rtol_per_component(&[1e-8, v])), "rtol");
     }
     for v in [
@@ -88,6 +95,12 @@ fn dopri5_refuses_nonsensical_tolerances() {
     // smallest relative tolerance above rounding noise.
     assert!(Dopri5::new(base().atol(0.0)).is_ok());
     assert!(Dopri5::new(base().rtol(10.0 * f64::EPSILON)).is_ok());
+    assert!(Dopri5::new(base().rtol(0.999)).is_ok());
+    let e = Dopri5::new(base().rtol(f64::MAX)).unwrap_err().to_string();
+    assert!(
+        e.contains("`rtol` = 1.7976931348623157e308") && e.contains("< 1"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -890,4 +903,61 @@ fn uniform_grid_keeps_its_contract_at_the_edges() {
     assert_eq!((g[0], g[g.len() - 1]), (0.0, 1.0));
     let g = uniform_grid(-1e-308, 0.0, 1e128).expect("one interval");
     assert_eq!(g, vec![-1e-308, 0.0]);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The pile press's footstep fit (issue 28, item 11).
+// ---------------------------------------------------------------------------------------------
+
+/// A negative mass was fitted (m4 = −1e263 gave `Ok` with an infinite residual), and a huge
+/// positive one gave `rms_residual = inf`: a mass must be > 0, and every value of an `Ok` fit is
+/// finite (the residual of a hopeless fit is large, not infinite).
+#[cfg(feature = "models")]
+#[test]
+fn the_footstep_fit_refuses_negative_masses_and_never_returns_an_infinite_residual() {
+    use lagrangian::models::pile_press::{fit_footsteps_to_table1, PilePressParams};
+    for (name, v) in [("m4", -1e263), ("m4", -1.0), ("m3", -2e218), ("m2", 0.0)] {
+        let mut p = PilePressParams::zyj860b();
+        match name {
+            "m2" => p.m2 = v,
+            "m3" => p.m3 = v,
+            _ => p.m4 = v,
+        }
+        match fit_footsteps_to_table1(&p) {
+            Err(Error::InvalidParameter { name: n, .. }) => assert_eq!(n, name, "{name} = {v}"),
+            other => panic!("{name} = {v}: {other:?}"),
+        }
+    }
+    for (name, v) in [("m3", 2e218), ("m4", 1e263)] {
+        let mut p = PilePressParams::zyj860b();
+        if name == "m3" {
+            p.m3 = v;
+        } else {
+            p.m4 = v;
+        }
+        match fit_footsteps_to_table1(&p) {
+            // Accepted only as a fit whose every value is finite, with a positive body weight.
+            Ok(fit) => {
+                let values = [
+                    fit.g_m,
+                    fit.l_h,
+                    fit.spacing_x,
+                    fit.spacing_y,
+                    fit.rms_residual,
+                ];
+                assert!(
+                    values.iter().all(|x| x.is_finite()),
+                    "{name} = {v}: {fit:?}"
+                );
+                assert!(fit.g_m > 0.0, "{name} = {v}: {fit:?}");
+            }
+            // Refused: the mass, or the degenerate fit's spacing (a non-positive one), named.
+            Err(Error::InvalidParameter { name: n, .. }) => {
+                assert!(n == name || n == "footstep_spacing", "{name} = {v}: {n}")
+            }
+            Err(e) => panic!("{name} = {v}: {e}"),
+        }
+    }
+    // The paper's parameters still fit (their residuals are checked in tests/pile_press.rs).
+    assert!(fit_footsteps_to_table1(&PilePressParams::zyj860b()).is_ok());
 }

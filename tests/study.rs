@@ -240,6 +240,7 @@ fn three_processes_merge_to_the_single_process_result() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("case 0 is present twice"), "{e}");
+    assert!(e.starts_with("study merge: "), "{e}");
     // A file of another design is refused when read.
     let other = Design::latin_hypercube(
         vec![
@@ -324,8 +325,41 @@ fn shards_from_the_array_job_environment() {
     .unwrap_err();
     assert!(e.to_string().contains("0 ≤ K < N"), "{e}");
     for bad in ["3", "3/3", "a/2", "-1/2", "1/0"] {
-        assert!(Shard::parse(bad).is_err(), "{bad}");
+        let e = Shard::parse(bad).unwrap_err().to_string();
+        assert!(!e.contains("parameter file"), "{bad}: {e}");
     }
+    // A count (or Slurm's offset) without its index would run the whole study in every task of
+    // the array: refused, naming both variables; so are two schedulers' indices at once. None of
+    // these is a parameter file, and the messages do not say so.
+    for (pairs, names) in [
+        (
+            &[("SLURM_ARRAY_TASK_COUNT", "4")][..],
+            ["SLURM_ARRAY_TASK_COUNT", "SLURM_ARRAY_TASK_ID"],
+        ),
+        (
+            &[("SLURM_ARRAY_TASK_MIN", "1")][..],
+            ["SLURM_ARRAY_TASK_MIN", "SLURM_ARRAY_TASK_ID"],
+        ),
+        (
+            &[("STUDY_SHARD_COUNT", "8")][..],
+            ["STUDY_SHARD_COUNT", "JOB_COMPLETION_INDEX"],
+        ),
+        (
+            &[
+                ("SLURM_ARRAY_TASK_ID", "0"),
+                ("SLURM_ARRAY_TASK_COUNT", "2"),
+                ("JOB_COMPLETION_INDEX", "0"),
+                ("STUDY_SHARD_COUNT", "2"),
+            ][..],
+            ["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"],
+        ),
+    ] {
+        let e = Shard::from_vars(vars(pairs)).unwrap_err().to_string();
+        assert!(e.contains(names[0]) && e.contains(names[1]), "{e}");
+        assert!(e.starts_with("study environment variable"), "{e}");
+    }
+    let e = Shard::from_vars(vars(&[("JOB_COMPLETION_INDEX", "3")])).unwrap_err();
+    assert!(!e.to_string().contains("parameter file"), "{e}");
     // Every case is in exactly one shard.
     let mut seen = [0; 17];
     for k in 0..4 {
@@ -396,4 +430,40 @@ fn parquet_holds_the_csv_values() {
             }
         }
     }
+}
+
+/// Issue 28, item 9: a huge count aborted the process (an allocation of 8 TB, or a "capacity
+/// overflow" panic) before the MAX_CASES check. Each is an error naming the count now, with
+/// nothing allocated.
+#[test]
+fn huge_counts_are_refused_before_anything_is_allocated() {
+    use lagrangian::study::spec::StudySpec;
+    use lagrangian::study::MAX_CASES;
+    for n in [MAX_CASES + 1, 1_000_000_000_000, 1 << 62, usize::MAX] {
+        let e = Axis::linspace(Column::new("x", "-"), 0.0, 1.0, n).unwrap_err();
+        assert!(e.to_string().contains("x: count"), "{e}");
+        let r = vec![Range::new(Column::new("x", "-"), 0.0, 1.0)];
+        assert!(Design::monte_carlo(r.clone(), n, 1).is_err());
+        assert!(Design::latin_hypercube(r, n, 1).is_err());
+    }
+    assert!(Axis::linspace(Column::new("x", "-"), 0.0, 1.0, MAX_CASES).is_ok());
+    // Through a study file, as the CLI reads it.
+    for count in ["1000000000000", "4611686018427387904"] {
+        let text = format!(
+            "name = \"big\"\nmodel = \"pile_press\"\n[[parameter]]\nkey = \"params.m4\"\n\
+             from = 1.0\nto = 2.0\ncount = {count}\n"
+        );
+        let e = StudySpec::parse(&text, "big.toml", Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("params.m4: count") && e.contains(&format!("{MAX_CASES}")),
+            "{e}"
+        );
+    }
+    // Many one-value axes: the case count stays 1, the table of values is what is bounded.
+    let axes: Vec<Axis> = (0..3)
+        .map(|j| Axis::new(Column::new(format!("a{j}"), "-"), vec![1.0]))
+        .collect();
+    assert_eq!(Design::grid(axes).unwrap().len(), 1);
 }

@@ -215,3 +215,78 @@ fn study_files_and_array_keys() {
     .unwrap();
     assert_eq!(s.design.len(), 7);
 }
+
+/// Issue 28, item 10: `--merge` took a shard run with another base parameter file (gravity 3.7
+/// instead of 9.81) and wrote a mixed table. Each shard now writes its study's identity (study
+/// file, resolved parameters, crate version) and the merge refuses any difference, naming it;
+/// shards of the same study still merge, and a shard without its identity file is refused.
+#[test]
+fn a_merge_refuses_a_shard_of_another_study_and_names_the_difference() {
+    use lagrangian::study::machines::{identity_file, run_file, FileRun};
+    use lagrangian::study::Shard;
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("study_identity");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let study = dir.join("lift.toml");
+    std::fs::write(
+        &study,
+        "name = \"lift\"\nmodel = \"boom_lift\"\nparameters = \"base.toml\"\n\
+         [[parameter]]\nkey = \"load.mass\"\nunit = \"kg\"\nvalues = [0.0, 200.0]\n",
+    )
+    .unwrap();
+    let base = dir.join("base.toml");
+    let shard = |k: usize, gravity: f64| {
+        std::fs::write(&base, format!("gravity = {gravity:?}\n")).unwrap();
+        let mut how = FileRun::new(&dir);
+        how.progress = Progress::Quiet;
+        how.shard = Some(Shard::new(k, 2).unwrap());
+        run_file(&study, &how).unwrap()
+    };
+    let merge = || {
+        std::fs::write(&base, "gravity = 9.81\n").unwrap();
+        let mut how = FileRun::new(&dir);
+        how.progress = Progress::Quiet;
+        how.merge = Some(2);
+        run_file(&study, &how)
+    };
+    let r0 = shard(0, 9.81);
+    let r1 = shard(1, 9.81);
+    assert_eq!(r0.written.len() + r1.written.len(), 4); // two results files, two identities
+    let whole = merge().unwrap();
+    assert_eq!(whole.results.rows.len(), 2);
+    // Shard 1 again, on Mars.
+    shard(1, 3.7);
+    let e = merge().unwrap_err().to_string();
+    assert!(e.starts_with("study merge, shard 1/2"), "{e}");
+    assert!(
+        e.contains("gravity = 3.7 in shard 1/2, 9.81 in this merge"),
+        "{e}"
+    );
+    // An edited study file (the same design: a comment added) is another study too.
+    shard(1, 9.81);
+    let text = std::fs::read_to_string(&study).unwrap();
+    std::fs::write(&study, format!("# edited\n{text}")).unwrap();
+    let e = merge().unwrap_err().to_string();
+    assert!(
+        e.contains("the study file's text") && e.contains("line 1"),
+        "{e}"
+    );
+    std::fs::write(&study, &text).unwrap();
+    assert!(merge().is_ok());
+    // Another crate version.
+    let id = identity_file(&dir, "lift", Shard::new(0, 2).unwrap());
+    let json = std::fs::read_to_string(&id).unwrap();
+    let version = env!("CARGO_PKG_VERSION");
+    std::fs::write(&id, json.replace(version, "0.0.1-other")).unwrap();
+    let e = merge().unwrap_err().to_string();
+    assert!(
+        e.contains(&format!(
+            "lagrangian version 0.0.1-other in shard 0/2, {version}"
+        )),
+        "{e}"
+    );
+    // No identity file: refused, saying why.
+    std::fs::remove_file(&id).unwrap();
+    let e = merge().unwrap_err().to_string();
+    assert!(e.contains("identity file"), "{e}");
+}

@@ -3,31 +3,37 @@
 //! one shard of it, or the merge of its shards, and prints what the results say.
 
 use lagrangian::study::figure::Cells;
-use lagrangian::study::machines::{run_file, FileRun};
+use lagrangian::study::machines::{files_to_write, run_file, FileRun};
 use lagrangian::study::{Progress, Shard, StudyResults};
 use lagrangian::Error;
 use std::path::{Path, PathBuf};
 
-/// The options after the program name.
+/// The options after the program name (the `--help` header is each example's own: [`main`]).
 #[derive(clap::Parser, Debug)]
-#[command(version, about, long_about = None)]
+#[command(version, long_about = None)]
 pub struct StudyArgs {
     /// The study file [default: the example's own, docs/studies/<name>.toml]
     #[arg(long, value_name = "FILE.toml")]
     pub study: Option<PathBuf>,
-    /// Output folder for the CSV, schema, Parquet (feature `parquet`) and SVG files
-    #[arg(long, value_name = "DIR", default_value = "target/studies")]
-    pub out: PathBuf,
+    /// Output folder for the CSV, schema, Parquet (feature `parquet`) and SVG files [default:
+    /// target/studies, whose previous results are replaced]
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Overwrite this study's results already in --out (without it, a named --out that holds
+    /// them is refused and nothing is run)
+    #[arg(long)]
+    pub force: bool,
     /// Worker threads [default: RAYON_NUM_THREADS, else every core]
-    #[arg(long, value_name = "N", default_value_t = 0)]
-    pub threads: usize,
-    /// Run shard K of N (K from 0) and write <name>.shard-K-of-N.csv; without it, the array-job
-    /// index of Slurm (SLURM_ARRAY_TASK_ID/_COUNT) or a Kubernetes Indexed Job
-    /// (JOB_COMPLETION_INDEX with STUDY_SHARD_COUNT) is used if set
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Run shard K of N (K from 0) and write <name>.shard-K-of-N.csv and its identity file;
+    /// without it, the array-job index of Slurm (SLURM_ARRAY_TASK_ID/_COUNT) or a Kubernetes
+    /// Indexed Job (JOB_COMPLETION_INDEX with STUDY_SHARD_COUNT) is used if set
     #[arg(long, value_name = "K/N", conflicts_with = "merge")]
     pub shard: Option<String>,
-    /// Merge the N shard files in --out into <name>.csv (checks every case is present once),
-    /// draw the figures, and exit
+    /// Merge the N shard files in --out into <name>.csv (checks every case is present once and
+    /// that every shard is of this study: study file, parameters, crate version), draw the
+    /// figures, and exit
     #[arg(long, value_name = "N")]
     pub merge: Option<usize>,
     /// No progress bar (it shows on a terminal for studies longer than 2 s)
@@ -36,10 +42,28 @@ pub struct StudyArgs {
 }
 
 /// The `main` of a study example: its command line, and `docs/studies/<name>.toml` without
-/// `--study`; exits with status 1 and the error's message on failure.
+/// `--study`; exits with status 1 and the error's message on failure (2 for a bad command line).
 #[allow(dead_code)] // used by the study examples, not by pile_press
 pub fn main(name: &str) {
-    let args = <StudyArgs as clap::Parser>::parse();
+    use clap::{CommandFactory, FromArgMatches};
+    let (bin, machine) = match name {
+        "pile_press" => (
+            "pile_press_study",
+            "the ZYJ860B pile-press crane: the rope-fall force's dynamic coefficients \
+                         against the hoist ramp and the slewing-brake torque",
+        ),
+        _ => (
+            "boom_lift_study",
+            "the JLG 660SJ boom lift: the front wheels' peak reaction against the flow's \
+              ramp-in and the basket load",
+        ),
+    };
+    let about = format!(
+        "Parameter study of {machine} (docs/studies.md), on every core, with shards for array \
+         jobs and their checked merge. Without --study: docs/studies/{name}.toml."
+    );
+    let matches = StudyArgs::command().name(bin).about(about).get_matches();
+    let args = StudyArgs::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     let default = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("docs/studies")
         .join(format!("{name}.toml"));
@@ -58,8 +82,11 @@ pub fn run(args: &StudyArgs, default_study: &Path) -> Result<(), Error> {
         None => None,
     };
     let how = FileRun {
-        out: args.out.clone(),
-        threads: args.threads,
+        out: args
+            .out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("target/studies")),
+        threads: args.threads.unwrap_or(0),
         progress: if args.quiet {
             Progress::Quiet
         } else {
@@ -69,6 +96,23 @@ pub fn run(args: &StudyArgs, default_study: &Path) -> Result<(), Error> {
         merge: args.merge,
     };
     let path = args.study.as_deref().unwrap_or(default_study);
+    if args.out.is_some() && !args.force {
+        let existing: Vec<String> = files_to_write(path, &how)?
+            .into_iter()
+            .filter(|f| f.exists())
+            .filter_map(|f| Some(f.file_name()?.to_string_lossy().into_owned()))
+            .collect();
+        if !existing.is_empty() {
+            return Err(Error::OutputFile {
+                path: how.out.display().to_string(),
+                message: format!(
+                    "`--out` already holds this study's results ({}); nothing was run. Pass \
+                     --force to overwrite them, or choose another --out",
+                    existing.join(", ")
+                ),
+            });
+        }
+    }
     let report = run_file(path, &how)?;
     let r = &report.results;
     println!(
@@ -207,14 +251,15 @@ fn boom_lift_findings(r: &StudyResults) {
     }
 }
 
-/// `pile_press --study FILE.toml [--out DIR]`: the study of `path` with the defaults of the
-/// other options.
+/// `pile_press --study FILE.toml [--out DIR] [--force]`: the study of `path` with the defaults
+/// of the other options.
 #[allow(dead_code)] // used by pile_press, not by the study examples
-pub fn run_path(path: &Path, out: Option<PathBuf>) -> Result<(), Error> {
+pub fn run_path(path: &Path, out: Option<PathBuf>, force: bool) -> Result<(), Error> {
     let args = StudyArgs {
         study: Some(path.to_path_buf()),
-        out: out.unwrap_or_else(|| PathBuf::from("target/studies")),
-        threads: 0,
+        out,
+        force,
+        threads: None,
         shard: None,
         merge: None,
         quiet: false,

@@ -1,5 +1,10 @@
-//! Time integration: fixed-step RK4 and adaptive Dormand–Prince 5(4) with dense output, stop
-//! times and events, shared by every model and by any first-order ODE.
+//! Time integration: fixed-step RK4, adaptive Dormand–Prince 5(4) and the L-stable Rosenbrock
+//! method Rodas4 (for stiff machines, with the exact Jacobian on the Lagrangian route), with
+//! dense output, stop times and events, shared by every model and by any first-order ODE.
+//!
+//! The front door for a [`Lagrangian`] is [`Solver::simulate`] over a [`LagrangianProblem`]
+//! (or [`Solver::solve_lagrangian`] for a plain run); [`Solver::solve`] over a [`Problem`] is the
+//! lower-level first-order route it runs on.
 //!
 //! The pieces:
 //!
@@ -12,7 +17,8 @@
 //! * [`LagrangianProblem`] for [`Solver::simulate`]: the same for a [`Lagrangian`] from
 //!   `(q₀, q̇₀)`, with [`LagrangianEvent`]s over `(t, q, q̇)` whose actions may change the state
 //!   and restart the run ([`Solution::restarts`]), and integrals along the run.
-//! * [`Rk4`] (fixed step) and [`Dopri5`] (adaptive, Hairer's DOPRI5), both [`Solver`]s.
+//! * [`Rk4`] (fixed step), [`Dopri5`] (adaptive, Hairer's DOPRI5) and [`Rodas4`] (stiff,
+//!   Hairer–Wanner's RODAS), all [`Solver`]s.
 //! * [`Solution`]: times and states, the dense interpolant, events, [`Stats`] and the
 //!   [`StopReason`]; a failed run returns a [`Failure`] that keeps the trajectory computed so far.
 //!
@@ -283,7 +289,8 @@ impl<L: Lagrangian<N> + ?Sized, const N: usize> OdeSystem<N, 2> for SecondOrder<
 /// Both run the same driver (stop times, output times, events, failures), so a model behaves the
 /// same under either; only the stepping differs.
 pub trait Solver {
-    /// Integrates `system` over `problem`.
+    /// Integrates `system` over `problem`. Lower-level: the first-order route, for any
+    /// `ẋ = f(t, x)`; a [`Lagrangian`] runs through [`simulate`](Self::simulate) (front door).
     ///
     /// # Errors
     /// A [`Failure`]: the [`Error`] (with the time at which the run stopped and why) and the
@@ -297,7 +304,7 @@ pub trait Solver {
     ) -> Result<Solution<R, C>, Failure<R, C>>;
 
     /// Integrates a [`Lagrangian`] as the second-order system [`SecondOrder`] over `problem`.
-    /// The default is [`solve`](Self::solve); an implicit method overrides it to use the
+    /// Lower-level: what [`simulate`](Self::simulate) (front door) runs on. The default is [`solve`](Self::solve); an implicit method overrides it to use the
     /// model's exact Jacobian ([`Rodas4`]). The models' `simulate_with` call this, so that
     /// any solver runs them the best way it can.
     ///
@@ -311,7 +318,7 @@ pub trait Solver {
         self.solve(system, problem)
     }
 
-    /// Simulates a [`Lagrangian`] over a [`LagrangianProblem`]: output times, stop times,
+    /// Simulates a [`Lagrangian`] over a [`LagrangianProblem`] (the front door): output times, stop times,
     /// events over `(t, q, q̇)` (terminal at the `n`-th crossing, or with an action that changes
     /// the state and restarts the run), integrals along the run, forward or backward in time.
     /// Runs on [`solve_second_order`](Self::solve_second_order), so [`Rodas4`] keeps the
@@ -362,7 +369,8 @@ pub trait Solver {
         lagrangian_problem::simulate(self, model, problem)
     }
 
-    /// Integrates a [`Lagrangian`] from `(q0, q̇0)` at `t0` to `t_end`, with no stop times,
+    /// Integrates a [`Lagrangian`] from `(q0, q̇0)` at `t0` to `t_end` (a shortcut of the front
+    /// door [`simulate`](Self::simulate)), with no stop times,
     /// output times or events (use [`simulate`](Self::simulate) for those). It returns
     /// everything: every accepted step and the dense output between them (as
     /// DifferentialEquations.jl does when no output times are given).

@@ -112,16 +112,24 @@ impl Default for Options {
 /// Below this relative tolerance the local error estimate is rounding noise.
 pub(crate) const MIN_RTOL: f64 = 10.0 * f64::EPSILON;
 
+/// The relative tolerance must stay below this: at `rtol ≥ 1` the error test accepts a local
+/// error as large as the state itself, so the step size is limited by `max_step` and the step
+/// ratio bounds alone and the result carries no accuracy at all.
+pub(crate) const MAX_RTOL: f64 = 1.0;
+
 impl Options {
-    /// Relative tolerance, the same for every component (default 1e-6). Must be finite and
-    /// ≥ 10·ε ≈ 2.2e-15.
+    /// Relative tolerance, the same for every component (default 1e-6). Must be ≥ 10·ε ≈
+    /// 2.2e-15 (below, the error estimate is rounding noise) and < 1 (at 1 an error as large as
+    /// the state passes the test).
     pub fn rtol(mut self, rtol: f64) -> Self {
         self.rtol = Tolerance::Scalar(rtol);
         self
     }
 
     /// Absolute tolerance, the same for every component (default 1e-6). Must be finite and
-    /// ≥ 0; a component whose `atol` is 0 must not pass through zero.
+    /// ≥ 0; a component whose `atol` is 0 must not pass through zero. It has the state's units,
+    /// so no upper bound is imposed: a large one only makes the relative test, or `max_step`,
+    /// the one that limits the step.
     pub fn atol(mut self, atol: f64) -> Self {
         self.atol = Tolerance::Scalar(atol);
         self
@@ -233,11 +241,12 @@ impl Options {
 
     pub(crate) fn validate(&self) -> Result<(), Error> {
         for &r in self.rtol.values() {
-            if !(r.is_finite() && r >= MIN_RTOL) {
+            if !(r.is_finite() && (MIN_RTOL..MAX_RTOL).contains(&r)) {
                 return Err(Error::invalid_option(
                     "rtol",
                     r,
-                    "a finite relative tolerance ≥ 2.2e-15 (10·machine epsilon)",
+                    "a relative tolerance ≥ 2.2e-15 (10·machine epsilon) and < 1 (at 1, an \
+                     error as large as the state passes the error test)",
                 ));
             }
         }

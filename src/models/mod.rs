@@ -6,9 +6,11 @@
 //! a user's own models build on it).
 
 #[cfg(feature = "models")]
+#[cfg_attr(docsrs, doc(cfg(feature = "models")))]
 pub mod boom_lift;
 pub mod drives;
 #[cfg(feature = "models")]
+#[cfg_attr(docsrs, doc(cfg(feature = "models")))]
 pub mod pile_press;
 
 use crate::Error;

@@ -29,7 +29,8 @@ impl Axis {
     /// the last one is `to` exactly and no rounding accumulates along the axis.
     ///
     /// # Errors
-    /// [`Error::InvalidOption`] for a non-finite bound or `count = 0`.
+    /// [`Error::InvalidOption`] for a non-finite bound, `count = 0` or `count` above
+    /// [`MAX_CASES`] (checked before anything is allocated).
     pub fn linspace(column: Column, from: f64, to: f64, count: usize) -> Result<Self, Error> {
         if !from.is_finite() || !to.is_finite() {
             let bad = if from.is_finite() { to } else { from };
@@ -39,11 +40,11 @@ impl Axis {
                 "finite bounds",
             ));
         }
-        if count == 0 {
+        if count == 0 || count > MAX_CASES {
             return Err(Error::invalid_option(
                 format!("{}: count", column.name),
-                0.0,
-                "at least one value",
+                count as f64,
+                format!("1 to {MAX_CASES} values (MAX_CASES, the most cases of one design)"),
             ));
         }
         let values = (0..count)
@@ -166,7 +167,7 @@ impl Design {
         let params: Vec<Column> = axes.iter().map(|a| a.column.clone()).collect();
         check_names(&params)?;
         let p = axes.len();
-        let mut values = Vec::with_capacity(n * p);
+        let mut values = value_table(n, p)?;
         for i in 0..n {
             let row_start = values.len();
             values.resize(row_start + p, 0.0);
@@ -200,7 +201,7 @@ impl Design {
             return Err(too_many(rows.len() as f64));
         }
         check_names(&params)?;
-        let mut values = Vec::with_capacity(rows.len() * params.len());
+        let mut values = value_table(rows.len(), params.len())?;
         for (i, r) in rows.iter().enumerate() {
             if r.len() != params.len() {
                 return Err(Error::invalid_option(
@@ -249,7 +250,8 @@ impl Design {
         check_ranges(&ranges, n)?;
         let p = ranges.len();
         let mut rng = SplitMix64::new(seed);
-        let mut values = vec![0.0; n * p];
+        let mut values = value_table(n, p)?;
+        values.resize(n * p, 0.0);
         let mut perm: Vec<usize> = Vec::with_capacity(n);
         for (j, r) in ranges.iter().enumerate() {
             perm.clear();
@@ -279,7 +281,7 @@ impl Design {
     pub fn monte_carlo(ranges: Vec<Range>, n: usize, seed: u64) -> Result<Self, Error> {
         check_ranges(&ranges, n)?;
         let mut rng = SplitMix64::new(seed);
-        let mut values = Vec::with_capacity(n * ranges.len());
+        let mut values = value_table(n, ranges.len())?;
         for _ in 0..n {
             for r in &ranges {
                 values.push(lerp(r, rng.next_f64()));
@@ -327,6 +329,26 @@ fn lerp(r: &Range, u: f64) -> f64 {
     (r.low + (r.high - r.low) * u).min(r.high)
 }
 
+/// An empty table with room for `cases × params` values, or an error naming the sizes if that
+/// overflows or the memory cannot be had (`try_reserve_exact`: an error, not the process's
+/// abort on an allocation failure).
+fn value_table(cases: usize, params: usize) -> Result<Vec<f64>, Error> {
+    let refuse = || {
+        Error::invalid_option(
+            "number of cases × parameters",
+            cases as f64 * params as f64,
+            format!(
+                "a design whose {cases} cases of {params} parameters fit in memory (8 bytes a \
+                 value)"
+            ),
+        )
+    };
+    let n = cases.checked_mul(params).ok_or_else(refuse)?;
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).map_err(|_| refuse())?;
+    Ok(v)
+}
+
 fn too_many(v: f64) -> Error {
     Error::invalid_option(
         "number of cases",
@@ -366,8 +388,8 @@ fn check_names(params: &[Column]) -> Result<(), Error> {
     for (i, c) in params.iter().enumerate() {
         c.check()?;
         if params[..i].iter().any(|d| d.name == c.name) {
-            return Err(Error::ParameterFile {
-                location: "study parameters".into(),
+            return Err(Error::Study {
+                location: "parameters".into(),
                 message: format!("the parameter `{}` is given twice", c.name),
             });
         }

@@ -166,24 +166,200 @@ pub fn shard_file(dir: &Path, name: &str, shard: Shard) -> PathBuf {
     ))
 }
 
+/// The identity file beside a shard's results ([`shard_file`] with `.identity.json` for `.csv`).
+pub fn identity_file(dir: &Path, name: &str, shard: Shard) -> PathBuf {
+    shard_file(dir, name, shard).with_extension("identity.json")
+}
+
+/// What makes a study's results this study's, beyond the design and the columns that
+/// [`output::read_csv`] checks row by row: the study file's text, the model's parameters as
+/// resolved (the parameter file the study names, or the model's defaults, as TOML), and the
+/// crate's version. Each shard writes it beside its results ([`identity_file`]); the merge
+/// compares every shard's with its own and refuses any difference, naming it (a shard run with
+/// another parameter file, an edited study file, another version of the crate).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StudyIdentity {
+    /// The study's name.
+    pub study: String,
+    /// The version of `lagrangian` that ran it.
+    pub crate_version: String,
+    /// The study file's path as given (not compared: the same file may be reached by two paths).
+    pub study_file: String,
+    /// The study file's text.
+    pub study_text: String,
+    /// The model's base parameters as resolved, as TOML (the cases' values replace some of them).
+    pub parameters: String,
+}
+
+impl StudyIdentity {
+    /// The differences from `other` (empty if none), each naming what differs and both values;
+    /// `this` and `that` name the two sides in the messages.
+    pub fn differences(&self, other: &StudyIdentity, this: &str, that: &str) -> Vec<String> {
+        let mut d = Vec::new();
+        if self.study != other.study {
+            d.push(format!(
+                "study name `{}` in {this}, `{}` in {that}",
+                self.study, other.study
+            ));
+        }
+        if self.crate_version != other.crate_version {
+            d.push(format!(
+                "lagrangian version {} in {this}, {} in {that}",
+                self.crate_version, other.crate_version
+            ));
+        }
+        if self.study_text != other.study_text {
+            let (a, b) = (self.study_text.lines(), other.study_text.lines());
+            let line = a
+                .clone()
+                .zip(b.clone())
+                .position(|(x, y)| x != y)
+                .unwrap_or(a.clone().count().min(b.clone().count()));
+            d.push(format!(
+                "the study file's text ({} in {this}, {} in {that}) first differs at line {}: \
+                 `{}` against `{}`",
+                self.study_file,
+                other.study_file,
+                line + 1,
+                a.clone().nth(line).unwrap_or("(end of file)"),
+                b.clone().nth(line).unwrap_or("(end of file)")
+            ));
+        }
+        if self.parameters != other.parameters {
+            let leaves = |text: &str| {
+                let mut out = Vec::new();
+                if let Ok(t) = text.parse::<toml::Table>() {
+                    flatten("", &toml::Value::Table(t), &mut out);
+                }
+                out
+            };
+            let (a, b) = (leaves(&self.parameters), leaves(&other.parameters));
+            let find = |v: &[(String, String)], k: &str| {
+                v.iter()
+                    .find(|(key, _)| key == k)
+                    .map_or("(absent)".to_string(), |(_, x)| x.clone())
+            };
+            let mut keys: Vec<&String> = a.iter().chain(&b).map(|(k, _)| k).collect();
+            keys.sort();
+            keys.dedup();
+            let diff: Vec<String> = keys
+                .into_iter()
+                .filter(|k| find(&a, k) != find(&b, k))
+                .map(|k| format!("{k} = {} in {this}, {} in {that}", find(&a, k), find(&b, k)))
+                .collect();
+            d.push(format!(
+                "the model's base parameters differ ({}{}): the shard was run with another \
+                 parameter file",
+                diff.iter().take(5).cloned().collect::<Vec<_>>().join("; "),
+                if diff.len() > 5 {
+                    format!("; and {} more", diff.len() - 5)
+                } else {
+                    String::new()
+                }
+            ));
+        }
+        d
+    }
+}
+
+/// Every leaf of a TOML value as `(dotted.key[i], value)`.
+fn flatten(prefix: &str, v: &toml::Value, out: &mut Vec<(String, String)>) {
+    match v {
+        toml::Value::Table(t) => {
+            for (k, x) in t {
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                flatten(&key, x, out);
+            }
+        }
+        toml::Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                flatten(&format!("{prefix}[{i}]"), x, out);
+            }
+        }
+        leaf => out.push((prefix.to_string(), leaf.to_string())),
+    }
+}
+
+/// The base of each case: a model's parameters as resolved from the study's parameter file.
+enum Base {
+    PilePress(PilePressConfig),
+    BoomLift(BoomLiftParams),
+}
+
+impl Base {
+    fn read(spec: &StudySpec, path: &Path) -> Result<Self, Error> {
+        match (spec.model.as_str(), &spec.parameters) {
+            ("pile_press", Some(p)) => Ok(Base::PilePress(read_config(p)?)),
+            ("pile_press", None) => Ok(Base::PilePress(PilePressConfig::default())),
+            ("boom_lift", Some(p)) => {
+                let text = std::fs::read_to_string(p).map_err(|e| Error::ParameterFile {
+                    location: p.display().to_string(),
+                    message: format!("cannot read the parameter file: {e}"),
+                })?;
+                Ok(Base::BoomLift(BoomLiftParams::from_toml(
+                    &text,
+                    &p.display().to_string(),
+                )?))
+            }
+            ("boom_lift", None) => Ok(Base::BoomLift(BoomLiftParams::jlg_660sj())),
+            (other, _) => Err(Error::ParameterFile {
+                location: path.display().to_string(),
+                message: format!("model `{other}`: expected pile_press or boom_lift"),
+            }),
+        }
+    }
+
+    fn outputs(&self) -> Vec<Column> {
+        match self {
+            Base::PilePress(_) => pile_press_outputs(),
+            Base::BoomLift(_) => boom_lift_outputs(),
+        }
+    }
+
+    fn toml(&self) -> Result<String, Error> {
+        let text = match self {
+            Base::PilePress(c) => toml::to_string(c),
+            Base::BoomLift(p) => toml::to_string(p),
+        };
+        text.map_err(|e| Error::OutputFile {
+            path: "the study's identity".into(),
+            message: format!("the base parameters do not serialise: {e}"),
+        })
+    }
+}
+
+fn write_text(path: &Path, text: &str) -> Result<(), Error> {
+    std::fs::write(path, text).map_err(|e| Error::OutputFile {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
 /// Runs (or merges) the study of a TOML file ([`StudySpec`]) for its model, and writes
-/// `<name>.csv` (or one shard's file), `<name>.schema.json`, with feature `parquet`
-/// `<name>.parquet`, and with feature `plot` the figures of the file.
+/// `<name>.csv` (or one shard's file and its [`StudyIdentity`]), `<name>.schema.json`, with
+/// feature `parquet` `<name>.parquet`, and with feature `plot` the figures of the file.
 ///
 /// # Errors
 /// The study file's and the model parameter file's errors; [`Error::ParameterFile`] for an unknown
-/// model; the merge's errors; [`Error::OutputFile`] for a file that cannot be written.
+/// model; [`Error::Study`] for a shard whose identity file is missing or differs from this
+/// study's, and the merge's errors; [`Error::OutputFile`] for a file that cannot be written.
 pub fn run_file(path: &Path, how: &FileRun) -> Result<FileReport, Error> {
     let spec = StudySpec::read(path)?;
-    let outputs = match spec.model.as_str() {
-        "pile_press" => pile_press_outputs(),
-        "boom_lift" => boom_lift_outputs(),
-        other => {
-            return Err(Error::ParameterFile {
-                location: path.display().to_string(),
-                message: format!("model `{other}`: expected pile_press or boom_lift"),
-            })
-        }
+    let base = Base::read(&spec, path)?;
+    let outputs = base.outputs();
+    let identity = StudyIdentity {
+        study: spec.name.clone(),
+        crate_version: env!("CARGO_PKG_VERSION").to_string(),
+        study_file: path.display().to_string(),
+        study_text: std::fs::read_to_string(path).map_err(|e| Error::ParameterFile {
+            location: path.display().to_string(),
+            message: format!("cannot read the study file: {e}"),
+        })?,
+        parameters: base.toml()?,
     };
     std::fs::create_dir_all(&how.out).map_err(|e| Error::OutputFile {
         path: how.out.display().to_string(),
@@ -194,6 +370,7 @@ pub fn run_file(path: &Path, how: &FileRun) -> Result<FileReport, Error> {
         let parts = (0..n)
             .map(|k| {
                 let s = Shard::new(k, n)?;
+                check_identity(&identity_file(&how.out, &spec.name, s), &identity, s)?;
                 output::read_csv(
                     &shard_file(&how.out, &spec.name, s),
                     &spec.design,
@@ -208,28 +385,9 @@ pub fn run_file(path: &Path, how: &FileRun) -> Result<FileReport, Error> {
             .threads(how.threads)
             .progress(how.progress)
             .shard(how.shard.unwrap_or(Shard::ALL));
-        match spec.model.as_str() {
-            "pile_press" => {
-                let base = match &spec.parameters {
-                    Some(p) => read_config(p)?,
-                    None => PilePressConfig::default(),
-                };
-                runner.run(&spec.design, &outputs, |c| pile_press_case(&base, c))?
-            }
-            _ => {
-                let base = match &spec.parameters {
-                    Some(p) => {
-                        let text =
-                            std::fs::read_to_string(p).map_err(|e| Error::ParameterFile {
-                                location: p.display().to_string(),
-                                message: format!("cannot read the parameter file: {e}"),
-                            })?;
-                        BoomLiftParams::from_toml(&text, &p.display().to_string())?
-                    }
-                    None => BoomLiftParams::jlg_660sj(),
-                };
-                runner.run(&spec.design, &outputs, |c| boom_lift_case(&base, c))?
-            }
+        match &base {
+            Base::PilePress(b) => runner.run(&spec.design, &outputs, |c| pile_press_case(b, c))?,
+            Base::BoomLift(b) => runner.run(&spec.design, &outputs, |c| boom_lift_case(b, c))?,
         }
     };
     let sampling = spec.design.sampling().to_string();
@@ -237,6 +395,13 @@ pub fn run_file(path: &Path, how: &FileRun) -> Result<FileReport, Error> {
         let f = shard_file(&how.out, &spec.name, s);
         output::write_csv(&results, &f)?;
         written.push(f);
+        let id = identity_file(&how.out, &spec.name, s);
+        let text = serde_json::to_string_pretty(&identity).map_err(|e| Error::OutputFile {
+            path: id.display().to_string(),
+            message: e.to_string(),
+        })?;
+        write_text(&id, &text)?;
+        written.push(id);
         return Ok(FileReport {
             spec,
             results,
@@ -247,14 +412,10 @@ pub fn run_file(path: &Path, how: &FileRun) -> Result<FileReport, Error> {
     output::write_csv(&results, &csv)?;
     written.push(csv);
     let schema = how.out.join(format!("{}.schema.json", spec.name));
-    std::fs::write(
+    write_text(
         &schema,
-        output::schema_json(&results, &spec.name, &sampling),
-    )
-    .map_err(|e| Error::OutputFile {
-        path: schema.display().to_string(),
-        message: e.to_string(),
-    })?;
+        &output::schema_json(&results, &spec.name, &sampling),
+    )?;
     written.push(schema);
     #[cfg(feature = "parquet")]
     {
@@ -264,11 +425,7 @@ pub fn run_file(path: &Path, how: &FileRun) -> Result<FileReport, Error> {
     }
     #[cfg(feature = "plot")]
     for fig in &spec.figures {
-        let file = fig
-            .file
-            .clone()
-            .unwrap_or_else(|| format!("{}_{}_{}.svg", spec.name, fig.output, fig.kind));
-        let path = how.out.join(file);
+        let path = how.out.join(figure_file(&spec.name, fig));
         super::figure::draw(&results, fig, &path)?;
         written.push(path);
     }
@@ -277,6 +434,67 @@ pub fn run_file(path: &Path, how: &FileRun) -> Result<FileReport, Error> {
         results,
         written,
     })
+}
+
+/// The file name of a figure of study `name`: its own, else `<name>_<output>_<kind>.svg`.
+#[cfg(feature = "plot")]
+fn figure_file(name: &str, fig: &super::spec::FigureSpec) -> String {
+    fig.file
+        .clone()
+        .unwrap_or_else(|| format!("{name}_{}_{}.svg", fig.output, fig.kind))
+}
+
+/// The files [`run_file`] would write for `how` (the shard's two files, or the whole study's),
+/// so that a caller can refuse to overwrite them.
+///
+/// # Errors
+/// As [`StudySpec::read`].
+pub fn files_to_write(path: &Path, how: &FileRun) -> Result<Vec<PathBuf>, Error> {
+    let spec = StudySpec::read(path)?;
+    if let (Some(s), None) = (how.shard, how.merge) {
+        return Ok(vec![
+            shard_file(&how.out, &spec.name, s),
+            identity_file(&how.out, &spec.name, s),
+        ]);
+    }
+    let mut f = vec![
+        how.out.join(format!("{}.csv", spec.name)),
+        how.out.join(format!("{}.schema.json", spec.name)),
+    ];
+    #[cfg(feature = "parquet")]
+    f.push(how.out.join(format!("{}.parquet", spec.name)));
+    #[cfg(feature = "plot")]
+    f.extend(
+        spec.figures
+            .iter()
+            .map(|fig| how.out.join(figure_file(&spec.name, fig))),
+    );
+    Ok(f)
+}
+
+/// Reads a shard's identity file and compares it with the merge's own.
+fn check_identity(file: &Path, ours: &StudyIdentity, shard: Shard) -> Result<(), Error> {
+    let bad = |message: String| Error::Study {
+        location: format!("merge, shard {shard} ({})", file.display()),
+        message,
+    };
+    let text = std::fs::read_to_string(file).map_err(|e| {
+        bad(format!(
+            "cannot read the shard's identity file ({e}): every shard writes one beside its \
+             results; without it the shard cannot be shown to be of this study"
+        ))
+    })?;
+    let theirs: StudyIdentity = serde_json::from_str(&text)
+        .map_err(|e| bad(format!("the identity file is not one a shard writes: {e}")))?;
+    let d = theirs.differences(ours, &format!("shard {shard}"), "this merge");
+    if d.is_empty() {
+        Ok(())
+    } else {
+        Err(bad(format!(
+            "the shard is of another study: {}",
+            d.join("; ")
+        )))
+    }
 }
 
 #[cfg(test)]

@@ -46,14 +46,17 @@
 
 mod design;
 #[cfg(all(feature = "plot", feature = "io"))]
+#[cfg_attr(docsrs, doc(cfg(all(feature = "plot", feature = "io"))))]
 pub mod figure;
 #[cfg(all(feature = "io", feature = "models"))]
+#[cfg_attr(docsrs, doc(cfg(all(feature = "io", feature = "models"))))]
 pub mod machines;
 pub mod output;
 mod progress;
 mod runner;
 mod shard;
 #[cfg(feature = "io")]
+#[cfg_attr(docsrs, doc(cfg(feature = "io")))]
 pub mod spec;
 
 pub use design::{Axis, Design, Range, Sampling, SplitMix64, MAX_CASES};
@@ -61,6 +64,7 @@ pub use progress::Progress;
 pub use runner::{Case, Runner, Timing};
 pub use shard::{merge, Shard};
 
+use crate::integrate::Failure;
 use crate::models::SimulationFailure;
 use crate::Error;
 
@@ -92,8 +96,8 @@ impl Column {
     }
 
     pub(crate) fn check(&self) -> Result<(), Error> {
-        let bad = |why: &str| Error::ParameterFile {
-            location: "study columns".into(),
+        let bad = |why: &str| Error::Study {
+            location: "columns".into(),
             message: format!("the column name `{}` {why}", self.name),
         };
         if self.name.trim().is_empty() {
@@ -115,6 +119,46 @@ impl Column {
 }
 
 /// Why one case failed: the message, and the simulated time the run reached if it got going.
+///
+/// `?` makes one inside a run function from any [`lagrangian::Error`](Error), from an
+/// integration's [`Failure`] and from a model's [`SimulationFailure`]:
+///
+/// ```
+/// use lagrangian::integrate::{Dopri5, LagrangianProblem, Options, Solver};
+/// use lagrangian::study::{Column, Design, Progress, Runner};
+/// use lagrangian::{DualScalar, Lagrangian};
+/// use nalgebra::{vector, SVector};
+///
+/// /// A mass `m` on a spring `k`, pushed off from x = 0 at 1 m/s.
+/// struct Spring { m: f64, k: f64 }
+/// impl Lagrangian<1> for Spring {
+///     fn kinetic_energy<D: DualScalar>(&self, _t: D, _q: &SVector<D, 1>, v: &SVector<D, 1>) -> D {
+///         v[0] * v[0] * (0.5 * self.m)
+///     }
+///     fn potential_energy<D: DualScalar>(&self, _t: D, q: &SVector<D, 1>) -> D {
+///         q[0] * q[0] * (0.5 * self.k)
+///     }
+/// }
+///
+/// let params = vec![Column::new("mass", "kg"), Column::new("stiffness", "N/m")];
+/// let design = Design::list(params, &[vec![1.0, 1.0], vec![1.0, 4.0], vec![0.0, 1.0]])?;
+/// let solver = Dopri5::new(Options::default().rtol(1e-10).atol(1e-12))?;
+/// let outputs = [Column::new("x_1", "m")];
+/// let results = Runner::new().progress(Progress::Quiet).run(&design, &outputs, |case| {
+///     let model = Spring { m: case.value("mass")?, k: case.value("stiffness")? }; // CaseError
+///     let problem = LagrangianProblem::new(0.0, vector![0.0], vector![1.0], 1.0)?; // Error
+///     let sol = solver.simulate(&model, &problem)?;                                // Failure
+///     Ok(vec![sol.q(sol.len() - 1)[0]])
+/// })?;
+/// // x(1) = sin(ω)/ω with ω = √(k/m).
+/// assert!((results.output(0, 0).unwrap() - 1f64.sin()).abs() < 1e-8);
+/// assert!((results.output(1, 0).unwrap() - 2f64.sin() / 2.0).abs() < 1e-8);
+/// // The massless case is its row's failure, with the integrator's message and time.
+/// let failed = results.rows[2].outcome.as_ref().unwrap_err();
+/// assert!(failed.message.contains("mass matrix"), "{}", failed.message);
+/// assert_eq!(failed.t_reached, Some(0.0));
+/// # Ok::<(), lagrangian::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct CaseError {
     /// What went wrong (an [`Error`]'s message, or a panic's).
@@ -142,12 +186,36 @@ impl CaseError {
     }
 }
 
+/// `?` on anything returning a [`lagrangian::Error`](Error) inside a study's run function: the
+/// error's message, and its time if it has one.
 impl From<Error> for CaseError {
     fn from(e: Error) -> Self {
         Self {
             t_reached: e.time(),
             message: e.to_string(),
         }
+    }
+}
+
+/// `?` on an integration ([`Solver::solve`](crate::integrate::Solver::solve),
+/// [`simulate`](crate::integrate::Solver::simulate), …) inside a study's run function: the
+/// error's message, and the time reached — the error's own time, else the end of the partial
+/// trajectory (a failed event action or integrand has no time of its own).
+impl<const R: usize, const C: usize> From<Failure<R, C>> for CaseError {
+    fn from(f: Failure<R, C>) -> Self {
+        Self {
+            message: f.error.to_string(),
+            t_reached: f.error.time().or_else(|| f.t_reached()),
+        }
+    }
+}
+
+/// `?` on a model's run (`PilePress::simulate`, `boom_lift::scenario::run`) inside a study's
+/// run function: as [`from_failure`](CaseError::from_failure) without a partial end time (use
+/// that to give one).
+impl<T> From<SimulationFailure<T>> for CaseError {
+    fn from(f: SimulationFailure<T>) -> Self {
+        Self::from_failure(&f, None)
     }
 }
 

@@ -5,7 +5,7 @@
 //! or output column is headed `name [unit]`. A failed case has empty output cells (NaN in pandas,
 //! null in Polars and DuckDB), its message under `error` and the time it reached under
 //! `t_reached [s]`; a case that succeeded has those two empty. The numbers are written in the
-//! shortest form that reads back to the same `f64` (Rust's `{}` or `{:e}`), so a file read back
+//! shortest form that reads back to the same `f64` ([`format_f64`]), so a file read back
 //! is the same bits, which is what lets [`merge`](super::merge) reproduce a single-process run
 //! exactly.
 //!
@@ -21,8 +21,8 @@ use std::path::Path;
 
 /// A results file to merge that cannot be read: an input of the study, as a parameter file is.
 fn read_err(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::ParameterFile {
-        location: path.display().to_string(),
+    Error::Study {
+        location: format!("results file {}", path.display()),
         message: format!("cannot read the results file: {e}"),
     }
 }
@@ -37,21 +37,9 @@ fn io_err(path: &Path, e: impl std::fmt::Display) -> Error {
 /// The shortest text that parses back to the same `f64`: plain for magnitudes in
 /// `[1e-4, 1e15)` and zero, exponent form otherwise (both of Rust's float formats round-trip),
 /// with `.0` after a whole number so that a reader guessing types (DuckDB, Polars) takes the
-/// column as floating point.
+/// column as floating point. The solution CSV of `lagrangian::output` writes the same.
 pub fn format_f64(v: f64) -> String {
-    let a = v.abs();
-    if !v.is_finite() {
-        format!("{v}")
-    } else if v == 0.0 || (1e-4..1e15).contains(&a) {
-        let s = format!("{v}");
-        if s.contains('.') {
-            s
-        } else {
-            s + ".0"
-        }
-    } else {
-        format!("{v:e}")
-    }
+    crate::error::round_trip(v)
 }
 
 /// The header of the result files.
@@ -100,16 +88,17 @@ pub fn write_csv(results: &StudyResults, path: &Path) -> Result<(), Error> {
 /// the result.
 ///
 /// # Errors
-/// [`Error::ParameterFile`] if the file cannot be read, or naming the file and line for a header that is not this study's, a malformed row, a case index beyond the design or
-/// parameter values that are not the design's.
+/// [`Error::Study`] if the file cannot be read, or naming the file and line for a header that
+/// is not this study's, a malformed row, a case index beyond the design or parameter values
+/// that are not the design's.
 pub fn read_csv(
     path: &Path,
     design: &Design,
     outputs: &[Column],
     shard: Shard,
 ) -> Result<StudyResults, Error> {
-    let bad = |line: u64, message: String| Error::ParameterFile {
-        location: format!("{}:{line}", path.display()),
+    let bad = |line: u64, message: String| Error::Study {
+        location: format!("results file {}:{line}", path.display()),
         message,
     };
     let mut rd = csv::Reader::from_path(path).map_err(|e| read_err(path, e))?;
@@ -252,6 +241,7 @@ pub fn schema_json(results: &StudyResults, study: &str, sampling: &str) -> Strin
 /// # Errors
 /// [`Error::OutputFile`] naming `path` if it cannot be written.
 #[cfg(feature = "parquet")]
+#[cfg_attr(docsrs, doc(cfg(feature = "parquet")))]
 pub fn write_parquet(results: &StudyResults, path: &Path) -> Result<(), Error> {
     use parquet::basic::{ConvertedType, LogicalType, Repetition, Type as Physical};
     use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};

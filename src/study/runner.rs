@@ -127,8 +127,8 @@ impl Runner {
             if outputs[..i].iter().any(|d| d.name == c.name)
                 || design.params().iter().any(|d| d.name == c.name)
             {
-                return Err(Error::ParameterFile {
-                    location: "study outputs".into(),
+                return Err(Error::Study {
+                    location: "outputs".into(),
                     message: format!(
                         "the output `{}` is named twice (as an output or a parameter)",
                         c.name

@@ -62,9 +62,9 @@ impl Shard {
     /// `K/N` as `--shard K/N` writes it, K from 0 to N − 1.
     ///
     /// # Errors
-    /// [`Error::ParameterFile`] for text that is not `K/N` with integers, else as [`new`](Self::new).
+    /// [`Error::Study`] for text that is not `K/N` with integers, else as [`new`](Self::new).
     pub fn parse(text: &str) -> Result<Self, Error> {
-        let bad = || Error::ParameterFile {
+        let bad = || Error::Study {
             location: "--shard".into(),
             message: format!(
                 "`{text}` is not K/N with integers 0 ≤ K < N (e.g. 0/4 … 3/4 for four shards)"
@@ -83,40 +83,63 @@ impl Shard {
     ///   sets the index; the count is the Job's `completions`, which Kubernetes does not export,
     ///   so the manifest sets `STUDY_SHARD_COUNT` to it: see docs/studies.md).
     ///
-    /// `None` when neither is set (a study on one machine).
+    /// `None` when none of these variables is set (a study on one machine).
     ///
     /// # Errors
-    /// [`Error::ParameterFile`] naming the variable for a value that is not an integer, a missing
-    /// count, or an index out of range.
+    /// [`Error::Study`] naming the variable for a value that is not an integer, a missing
+    /// count, an index out of range, a count (or Slurm's offset) set without its index, or both
+    /// a Slurm and a Kubernetes index.
     pub fn from_vars(var: impl Fn(&str) -> Option<String>) -> Result<Option<Self>, Error> {
         let int = |name: &str| -> Result<Option<usize>, Error> {
             match var(name) {
                 None => Ok(None),
-                Some(v) => v
-                    .trim()
-                    .parse()
-                    .map(Some)
-                    .map_err(|_| Error::ParameterFile {
-                        location: format!("environment variable {name}"),
-                        message: format!("`{v}` is not a non-negative integer"),
-                    }),
+                Some(v) => v.trim().parse().map(Some).map_err(|_| Error::Study {
+                    location: format!("environment variable {name}"),
+                    message: format!("`{v}` is not a non-negative integer"),
+                }),
             }
         };
-        let need = |name: &str, for_: &str| Error::ParameterFile {
+        let need = |name: &str, for_: &str| Error::Study {
             location: format!("environment variable {name}"),
             message: format!("{for_} is set but {name} is not: the number of shards is needed"),
         };
         let wrap = |r: Result<Self, Error>, what: &str| {
-            r.map_err(|e| Error::ParameterFile {
+            r.map_err(|e| Error::Study {
                 location: what.to_string(),
                 message: e.to_string(),
             })
         };
+        // A count or offset without its index would otherwise run the whole study in every
+        // task of the array, each writing the whole table: refuse it, naming what is missing.
+        for (alone, index) in [
+            ("SLURM_ARRAY_TASK_COUNT", "SLURM_ARRAY_TASK_ID"),
+            ("SLURM_ARRAY_TASK_MIN", "SLURM_ARRAY_TASK_ID"),
+            ("STUDY_SHARD_COUNT", "JOB_COMPLETION_INDEX"),
+        ] {
+            if var(alone).is_some() && var(index).is_none() {
+                return Err(Error::Study {
+                    location: format!("environment variable {alone}"),
+                    message: format!(
+                        "{alone} is set but {index} is not: the shard's index is needed (unset \
+                         {alone} to run the whole study in one process)"
+                    ),
+                });
+            }
+        }
+        if var("SLURM_ARRAY_TASK_ID").is_some() && var("JOB_COMPLETION_INDEX").is_some() {
+            return Err(Error::Study {
+                location: "environment variables SLURM_ARRAY_TASK_ID and JOB_COMPLETION_INDEX"
+                    .into(),
+                message: "both a Slurm array index and a Kubernetes Indexed Job index are set; \
+                          unset one of them, or give --shard K/N"
+                    .into(),
+            });
+        }
         if let Some(id) = int("SLURM_ARRAY_TASK_ID")? {
             let count = int("SLURM_ARRAY_TASK_COUNT")?
                 .ok_or_else(|| need("SLURM_ARRAY_TASK_COUNT", "SLURM_ARRAY_TASK_ID"))?;
             let min = int("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
-            let index = id.checked_sub(min).ok_or_else(|| Error::ParameterFile {
+            let index = id.checked_sub(min).ok_or_else(|| Error::Study {
                 location: "environment variable SLURM_ARRAY_TASK_ID".into(),
                 message: format!("{id} is below SLURM_ARRAY_TASK_MIN = {min}"),
             })?;
@@ -157,10 +180,10 @@ impl fmt::Display for Shard {
 /// The rows are sorted by case; the timings are added (wall time as the longest shard's).
 ///
 /// # Errors
-/// [`Error::ParameterFile`] naming the first mismatch: different columns or case counts, a case given
+/// [`Error::Study`] naming the first mismatch: different columns or case counts, a case given
 /// twice, or the missing cases (the first ten of them, and how many).
 pub fn merge(parts: Vec<StudyResults>) -> Result<StudyResults, Error> {
-    let bad = |message: String| Error::ParameterFile {
+    let bad = |message: String| Error::Study {
         location: "merge".into(),
         message,
     };

@@ -227,6 +227,7 @@ pub const COORDINATE_NAMES: [&str; DOF] = ["θ boom luffing", "u SD1", "φ platf
 /// The coordinates as CSV column names with their units ([`crate::output`]), in the order of
 /// [`COORDINATE_NAMES`]: `q1_theta_boom_luffing [rad]` and so on.
 #[cfg(feature = "io")]
+#[cfg_attr(docsrs, doc(cfg(feature = "io")))]
 pub const CSV_COORDINATES: [crate::output::Coordinate; DOF] = [
     crate::output::Coordinate::new("theta_boom_luffing", "rad"),
     crate::output::Coordinate::new("u_telescope", "m"),

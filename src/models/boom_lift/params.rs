@@ -538,6 +538,7 @@ impl BoomLiftParams {
     /// [`Error::ParameterFile`] naming `location` and the key (syntax, unknown key, wrong type);
     /// [`Error::InvalidParameter`] from [`validate`](Self::validate).
     #[cfg(feature = "io")]
+    #[cfg_attr(docsrs, doc(cfg(feature = "io")))]
     pub fn from_toml(text: &str, location: &str) -> Result<Self, Error> {
         let config = |message: String| Error::ParameterFile {
             location: location.to_string(),
@@ -559,6 +560,7 @@ impl BoomLiftParams {
     /// # Errors
     /// [`Error::ParameterFile`] if serialisation fails (it does not for finite values).
     #[cfg(feature = "io")]
+    #[cfg_attr(docsrs, doc(cfg(feature = "io")))]
     pub fn to_toml(&self) -> Result<String, Error> {
         let plain = toml::to_string(self).map_err(|e| Error::ParameterFile {
             location: "BoomLiftParams".to_string(),

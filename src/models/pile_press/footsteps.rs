@@ -165,11 +165,18 @@ pub struct FootstepFit {
 /// radii, g) are used as given.
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] naming the parameter if one of those used is not finite, or if
-/// a weight or moment made of them overflows (then no fit is attempted: the SVD of a matrix
+/// [`Error::InvalidParameter`] naming the parameter if a mass or g is not finite and > 0, if
+/// another one used is not finite, or if a weight or moment made of them overflows (then no fit is attempted: the SVD of a matrix
 /// with non-finite entries need not terminate); also if the SVD does not converge or the fit is
-/// degenerate (a spacing comes out non-positive).
+/// degenerate (a spacing or the body weight G_m comes out non-positive), or if a fitted value or the residuals are not
+/// finite (the largest mass is named).
 pub fn fit_footsteps_to_table1(p: &PilePressParams) -> Result<FootstepFit, Error> {
+    // A negative or zero mass (or g) would be fitted as readily as a positive one: refuse it
+    // as `validate` does, naming it.
+    require_positive("m2", p.m2, "kg")?;
+    require_positive("m3", p.m3, "kg")?;
+    require_positive("m4", p.m4, "kg")?;
+    require_positive("g", p.g, "m/s²")?;
     for (name, v) in [
         ("m2", p.m2),
         ("m3", p.m3),
@@ -272,12 +279,49 @@ pub fn fit_footsteps_to_table1(p: &PilePressParams) -> Result<FootstepFit, Error
             row += 2;
         }
     }
-    Ok(FootstepFit {
+    // G_m is the weight of the machine's body: a fit that makes it ≤ 0 has only absorbed the
+    // other weights (m₄ = 1e263 kg: Table 1's values, ~1e5 N, are lost in rounding next to
+    // them), not fitted the table.
+    if u[0] <= 0.0 {
+        return Err(Error::invalid_parameter(
+            big,
+            big_v,
+            "masses for which the fitted body weight G_m is positive (Table 1's loads are lost \
+             in rounding next to weights this large; the largest mass is named)",
+        ));
+    }
+    // The residuals' squares overflow long before the residuals do (m₃ = 2e218 kg gives
+    // residuals near 1e219 N): scale by the largest before squaring.
+    let scale = res.amax();
+    let rms_residual = if scale > 0.0 {
+        scale * ((res / scale).norm_squared() / 24.0).sqrt()
+    } else {
+        0.0
+    };
+    let fit = FootstepFit {
         g_m: u[0],
         l_h: u[1] / u[2],
         spacing_x: 1.0 / u[2],
         spacing_y: 1.0 / u[3],
-        rms_residual: (res.norm_squared() / 24.0).sqrt(),
+        rms_residual,
         max_relative_residual: max_rel,
-    })
+    };
+    let values = [
+        fit.g_m,
+        fit.l_h,
+        fit.spacing_x,
+        fit.spacing_y,
+        fit.rms_residual,
+        fit.max_relative_residual,
+    ];
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(fit)
+    } else {
+        Err(Error::invalid_parameter(
+            big,
+            big_v,
+            "masses for which the fitted values and the residuals of the footstep fit are \
+             finite (the largest mass is named)",
+        ))
+    }
 }

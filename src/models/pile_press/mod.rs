@@ -42,6 +42,7 @@
 
 pub mod comparison;
 #[cfg(feature = "io")]
+#[cfg_attr(docsrs, doc(cfg(feature = "io")))]
 pub mod config;
 mod footsteps;
 mod params;
@@ -81,6 +82,7 @@ pub const COORDINATE_NAMES: [&str; 6] = [
 /// The coordinates as CSV column names with their units ([`crate::output`]), in the order of
 /// [`COORDINATE_NAMES`]: `q3_sway_boom_plane [rad]` and so on.
 #[cfg(feature = "io")]
+#[cfg_attr(docsrs, doc(cfg(feature = "io")))]
 pub const CSV_COORDINATES: [crate::output::Coordinate; 6] = [
     crate::output::Coordinate::new("hoist_motor", "rad"),
     crate::output::Coordinate::new("pile_lift", "m"),
