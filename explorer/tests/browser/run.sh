@@ -15,11 +15,12 @@ fi
 echo "-- npm ci (explorer/package-lock.json), and the committed uPlot against it"
 (cd explorer && npm ci --no-audit --no-fund --loglevel=error && node vendor.mjs --check)
 
-echo "-- cargo test -p explorer (the API over HTTP; builds the server too)"
-cargo test -p explorer
-# The same profile as the tests (optimised, the library included): nothing is built again.
-cargo build --profile test -p explorer --bin explorer
-bin="${CARGO_TARGET_DIR:-$root/target}/debug/explorer"
+echo "-- cargo test --release -p explorer (the API over HTTP; builds the server too)"
+# --release: the profile of the README's test command and of its explorer command, so the
+# library and its dependencies built by those are not built again.
+cargo test --release -p explorer
+cargo build --release -p explorer --bin explorer
+bin="${CARGO_TARGET_DIR:-$root/target}/release/explorer"
 
 out="${CARGO_TARGET_DIR:-$root/target}/explorer-browser"
 rm -rf "$out" && mkdir -p "$out"
