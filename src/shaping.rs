@@ -618,33 +618,59 @@ impl Shaper {
             })
             .collect();
         times.sort_by(|a, b| a.0.total_cmp(&b.0));
-        // Sums that are equal in exact arithmetic can differ by an ulp: merge them, so that no
-        // segment of rounding length carries a spurious slope.
+        // Sums that are equal in exact arithmetic can differ by an ulp: a cluster of
+        // breakpoints within 8ε·scale of its first is one breakpoint, so that no segment of
+        // rounding length carries a spurious slope. But a cluster can also be a steep step of
+        // the profile (breakpoints 1e-15 apart): its first member gives the value coming in and
+        // its last the value going out, and both are kept when they differ (the second an ulp
+        // later if the times rounded equal), so that the shaped profile still reaches the
+        // original's final value.
         let scale = times.iter().fold(self.duration(), |m, t| m.max(t.0.abs()));
         let merge = 8.0 * f64::EPSILON * scale;
-        times.dedup_by(|later, kept| later.0 - kept.0 <= merge);
         // At tₖ + tᵢ the term of impulse i is the profile's own point k, taken as it is rather
         // than through the rounded difference (tₖ + tᵢ) − tᵢ: the shaped profile then starts at
         // y₀ and ends at y_last to rounding of Σ Aᵢ, however steep the profile.
-        let shaped: Vec<(f64, f64)> = times
-            .iter()
-            .map(|&(t, k, i)| {
-                let value = self
-                    .impulses
+        let value_at = |t: f64, k: usize, i: usize| -> f64 {
+            self.impulses
+                .iter()
+                .enumerate()
+                .map(|(j, imp)| {
+                    let y = if j == i {
+                        points[k].1
+                    } else {
+                        profile.value(t - imp.time)
+                    };
+                    imp.amplitude * y
+                })
+                .sum()
+        };
+        let y_scale = points.iter().fold(0.0_f64, |m, p| m.max(p.1.abs()));
+        let mut shaped: Vec<(f64, f64)> = Vec::with_capacity(times.len());
+        let mut start = 0;
+        while start < times.len() {
+            let t_first = times[start].0;
+            let end = start
+                + times[start..]
                     .iter()
-                    .enumerate()
-                    .map(|(j, imp)| {
-                        let y = if j == i {
-                            points[k].1
-                        } else {
-                            profile.value(t - imp.time)
-                        };
-                        imp.amplitude * y
-                    })
-                    .sum();
-                (t, value)
-            })
-            .collect();
+                    .take_while(|c| c.0 - t_first <= merge)
+                    .count();
+            let (_, k0, i0) = times[start];
+            let (t_last, k1, i1) = times[end - 1];
+            let y_in = value_at(t_first, k0, i0);
+            shaped.push((t_first, y_in));
+            if end - start > 1 {
+                let y_out = value_at(t_last, k1, i1);
+                if (y_out - y_in).abs() > 8.0 * f64::EPSILON * y_scale {
+                    let t_out = if t_last > t_first {
+                        t_last
+                    } else {
+                        t_first.next_up()
+                    };
+                    shaped.push((t_out, y_out));
+                }
+            }
+            start = end;
+        }
         Profile::new(&shaped)
     }
 

@@ -437,12 +437,19 @@ fn a_rope_goes_slack_where_its_tension_vanishes_and_the_mass_flies_a_parabola_un
         .with_event(slack)
         .with_event(taut);
     let sol = tight().simulate(&rope, &p)?;
-    assert_eq!(sol.restarts.len(), 2, "{:?}", sol.restarts);
-    let (rs, rt) = (sol.restarts[0], sol.restarts[1]);
-    assert_eq!((rs.index, rt.index), (0, 1));
+    // The slack action changes no state, only the rope's mode: no restart, the crossing is in
+    // the events; the jerk is the one restart.
+    assert_eq!(sol.restarts.len(), 1, "{:?}", sol.restarts);
+    let rt = sol.restarts[0];
+    let rs = sol
+        .events
+        .iter()
+        .find(|e| e.index == 0)
+        .expect("the slack crossing");
+    assert_eq!(rt.index, 1);
     assert!((rs.t - t_s).abs() < 1e-8, "slack at {} vs {t_s}", rs.t);
-    assert!((rs.before[(1, 0)] - theta_s).abs() < 1e-8);
-    assert!((rs.before[(1, 1)] - w_s).abs() < 1e-8);
+    assert!((rs.x[(1, 0)] - theta_s).abs() < 1e-8);
+    assert!((rs.x[(1, 1)] - w_s).abs() < 1e-8);
     assert!((rt.t - t_taut).abs() < 1e-8, "taut at {} vs {t_taut}", rt.t);
     // Mid-flight the mass is on the parabola (polar coordinates back to Cartesian).
     let tm = t_s + 0.5 * tau_f;

@@ -98,6 +98,9 @@ mod properties;
 #[path = "reliability.rs"]
 mod reliability;
 #[cfg(feature = "models")]
+#[path = "reliability_third.rs"]
+mod reliability_third;
+#[cfg(feature = "models")]
 #[path = "response_peaks.rs"]
 mod response_peaks;
 #[path = "shaping.rs"]

@@ -2,7 +2,7 @@
 //! events on the dense output, and packaging the result or the failure.
 
 use super::options::Options;
-use super::problem::{Direction, Problem};
+use super::problem::{Direction, Problem, Rearm};
 use super::solution::{EventHit, Failure, Segment, Solution, Stats, StopReason};
 use super::OdeSystem;
 use crate::error::Short;
@@ -131,9 +131,11 @@ pub(crate) struct Run<'p, 'a, const R: usize, const C: usize> {
     /// Whether each event function has been exactly zero at every step end since `t0`: its
     /// zero at `t0` is reported when it leaves zero in the event's direction.
     zero_since_t0: Vec<bool>,
-    /// Scratch for the events located in one step (capacity = number of events, so pushing
-    /// never allocates).
-    hits: Vec<(f64, usize)>,
+    /// Each event's [`Rearm`] until its first check beyond the quiet window of a restart.
+    rearm: Vec<Rearm>,
+    /// Scratch for the events located in one step, with the sign of `g` before each crossing
+    /// (capacity = the most crossings a step can hold, so pushing never allocates).
+    hits: Vec<(f64, usize, f64)>,
     /// Crossings of each event so far, for [`Event::terminal_after`](super::Event::terminal_after).
     counts: Vec<usize>,
 }
@@ -151,6 +153,7 @@ impl<'p, 'a, const R: usize, const C: usize> Run<'p, 'a, R, C> {
             next_out: 0,
             g_prev: Vec::with_capacity(problem.events.len()),
             zero_since_t0: Vec::with_capacity(problem.events.len()),
+            rearm: problem.events.iter().map(|e| e.rearm).collect(),
             // One crossing per checked sub-interval at most, so pushing never reallocates.
             hits: Vec::with_capacity(problem.events.iter().map(|e| e.interior + 1).sum()),
             counts: vec![0; problem.events.len()],
@@ -228,7 +231,47 @@ impl<'p, 'a, const R: usize, const C: usize> Run<'p, 'a, R, C> {
                     let tb = seg.t0 + seg.h * (k as f64 / parts as f64);
                     (tb, g_at(tb)?)
                 };
-                if self.zero_since_t0[i] && gb != 0.0 {
+                let rearm = self.rearm[i];
+                if rearm != Rearm::AsComputed {
+                    if tb - p.t0 <= quiet_window(p.t0) {
+                        // Still the crossing that restarted the run.
+                        (ta, ga) = (tb, gb);
+                        continue;
+                    }
+                    self.rearm[i] = Rearm::AsComputed;
+                    let lo = ta.max(p.t0 + quiet_window(p.t0)).min(tb);
+                    // The side `g` must have been on for a crossing to end at tb, and the sign
+                    // of g before that crossing.
+                    let (from, arrived) = match rearm {
+                        // Back from the surface on the far side: the motion went through it.
+                        Rearm::OnSurface(side) => (side, gb * side <= 0.0),
+                        // Through the surface and back again.
+                        Rearm::Passed(side) => (-side, gb * side > 0.0),
+                        Rearm::AsComputed => (0.0, false),
+                    };
+                    let counts = match ev.direction {
+                        Direction::Rising => from < 0.0,
+                        Direction::Falling => from > 0.0,
+                        Direction::Both => true,
+                    };
+                    if arrived && counts {
+                        let tr = match point_on_side(&g_at, lo, tb, from)? {
+                            Some((tm, gm)) if gb != 0.0 => {
+                                brent(&g_at, tm, tb, gm, gb, EVENT_T_TOL)?
+                            }
+                            Some(_) => tb,
+                            // Never back on `from` in between: for OnSurface the state went
+                            // through the surface at once (reported at the surface, where the
+                            // run was last taken to be on it); for Passed no crossing back.
+                            None if matches!(rearm, Rearm::OnSurface(_)) => ta,
+                            None => {
+                                (ta, ga) = (tb, gb);
+                                continue;
+                            }
+                        };
+                        self.hits.push((tr, i, from));
+                    }
+                } else if self.zero_since_t0[i] && gb != 0.0 {
                     // g was exactly 0 at t0 and at every check since, up to ta, and leaves zero
                     // here: as SciPy's `g_old ≤ 0 ≤ g_new`, a crossing at ta (the last zero).
                     self.zero_since_t0[i] = false;
@@ -238,7 +281,7 @@ impl<'p, 'a, const R: usize, const C: usize> Run<'p, 'a, R, C> {
                         Direction::Both => true,
                     };
                     if counts {
-                        self.hits.push((ta, i));
+                        self.hits.push((ta, i, 0.0));
                     }
                 } else if !self.zero_since_t0[i] {
                     let rising = ga < 0.0 && gb >= 0.0;
@@ -252,10 +295,10 @@ impl<'p, 'a, const R: usize, const C: usize> Run<'p, 'a, R, C> {
                         let tr = if gb == 0.0 {
                             tb
                         } else {
-                            brent(g_at, ta, tb, ga, gb, EVENT_T_TOL)?
+                            brent(&g_at, ta, tb, ga, gb, EVENT_T_TOL)?
                         };
                         if !(p.quiet_start && tr - p.t0 <= quiet_window(p.t0)) {
-                            self.hits.push((tr, i));
+                            self.hits.push((tr, i, ga.signum()));
                         }
                     }
                 }
@@ -269,7 +312,7 @@ impl<'p, 'a, const R: usize, const C: usize> Run<'p, 'a, R, C> {
         self.hits
             .sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let mut terminal = None;
-        for &(t, i) in &self.hits {
+        for &(t, i, side) in &self.hits {
             let Some(count) = self.counts.get_mut(i) else {
                 continue;
             };
@@ -279,11 +322,12 @@ impl<'p, 'a, const R: usize, const C: usize> Run<'p, 'a, R, C> {
                 .is_some_and(|e| e.terminal && *count >= e.after)
             {
                 terminal = Some((t, i));
+                self.sol.terminal_side = side;
                 break;
             }
         }
         let t_stop = terminal.map_or(t1, |(t, _)| t);
-        for &(t, index) in &self.hits {
+        for &(t, index, _) in &self.hits {
             if t > t_stop {
                 break;
             }
@@ -351,7 +395,7 @@ impl<'p, 'a, const R: usize, const C: usize> Run<'p, 'a, R, C> {
 
 /// How long after the start of a restarted run a crossing is taken for the one that caused the
 /// restart: twice the event-location tolerance.
-fn quiet_window(t0: f64) -> f64 {
+pub(crate) fn quiet_window(t0: f64) -> f64 {
     2.0 * (EVENT_T_TOL + 4.0 * f64::EPSILON * t0.abs())
 }
 
@@ -362,10 +406,50 @@ fn event_nonfinite(t: f64, i: usize) -> Error {
     }
 }
 
+/// A point of `[a, b]` where `side·g > 0`, with `g` there: `a` itself, or the maximum of
+/// `side·g` by golden-section search (40 evaluations of `g` on the dense output; one hump, as a
+/// bounce's parabola, is found, two separate ones may not be). `None` if that maximum is ≤ 0.
+fn point_on_side<F: Fn(f64) -> Result<f64, Error>>(
+    g: &F,
+    a: f64,
+    b: f64,
+    side: f64,
+) -> Result<Option<(f64, f64)>, Error> {
+    let ga = g(a)?;
+    if side * ga > 0.0 {
+        return Ok(Some((a, ga)));
+    }
+    const INV_PHI: f64 = 0.618_033_988_749_894_9;
+    let (mut lo, mut hi) = (a, b);
+    let mut x1 = hi - INV_PHI * (hi - lo);
+    let mut x2 = lo + INV_PHI * (hi - lo);
+    let (mut g1, mut g2) = (g(x1)?, g(x2)?);
+    for _ in 0..40 {
+        if side * g1 > 0.0 {
+            return Ok(Some((x1, g1)));
+        }
+        if side * g2 > 0.0 {
+            return Ok(Some((x2, g2)));
+        }
+        if side * g1 >= side * g2 {
+            hi = x2;
+            (x2, g2) = (x1, g1);
+            x1 = hi - INV_PHI * (hi - lo);
+            g1 = g(x1)?;
+        } else {
+            lo = x1;
+            (x1, g1) = (x2, g2);
+            x2 = lo + INV_PHI * (hi - lo);
+            g2 = g(x2)?;
+        }
+    }
+    Ok(None)
+}
+
 /// Brent's method (`zeroin`) for a root of `f` in `[a, b]`, where `f(a) = fa` and `f(b) = fb`
 /// have opposite signs. Returns a point within `2·ε·|t| + tol/2` of a sign change of `f`.
-fn brent<F: FnMut(f64) -> Result<f64, Error>>(
-    mut f: F,
+fn brent<F: Fn(f64) -> Result<f64, Error>>(
+    f: &F,
     a: f64,
     b: f64,
     fa: f64,
@@ -443,7 +527,7 @@ mod tests {
     fn brent_finds_cubic_root_to_tolerance() {
         // Root of t³ − 2 at 2^(1/3).
         let root = 2f64.cbrt();
-        let r = brent(|t| Ok(t * t * t - 2.0), 0.0, 3.0, -2.0, 25.0, 1e-13).unwrap();
+        let r = brent(&|t| Ok(t * t * t - 2.0), 0.0, 3.0, -2.0, 25.0, 1e-13).unwrap();
         assert!((r - root).abs() < 1e-13, "{r} vs {root}");
     }
 

@@ -6,17 +6,44 @@
 //! exact Jacobian): a run with actions is a sequence of ordinary runs, each ended by the event
 //! whose action fires and started afresh from the changed state.
 
-use super::problem::{Direction, Event, Problem};
+use super::driver::quiet_window;
+use super::problem::{Direction, Event, Problem, Rearm};
 use super::solution::{Failure, Restart, Solution, Stats, StopReason};
-use super::{second_order_state, SecondOrder, Solver};
+use super::{second_order_state, OdeSystem, SecondOrder, Solver};
 use crate::error::Short;
 use crate::{Error, Lagrangian};
 use nalgebra::{SMatrix, SVector};
 use std::fmt;
 
-/// An event action: changes `(q, q̇)` at the crossing time `t`.
+/// An event action: changes `(q, q̇)` at a crossing.
 type ActionFn<'a, const N: usize> =
-    dyn Fn(f64, &mut SVector<f64, N>, &mut SVector<f64, N>) -> Resume + Send + Sync + 'a;
+    dyn Fn(Crossing, &mut SVector<f64, N>, &mut SVector<f64, N>) -> Resume + Send + Sync + 'a;
+
+/// The crossing an event action is called at ([`LagrangianEvent::on_event`]): when, which
+/// event, and which of its crossings.
+///
+/// ```
+/// use lagrangian::integrate::{LagrangianEvent, Resume};
+/// // Kick q̇ at the third zero of q only; the other crossings change nothing (no restart).
+/// let kick = LagrangianEvent::new(|_t, q, _qd| q[0]).on_event(|c, _q, qd| {
+///     if c.number == 3 {
+///         qd[0] += 1.0;
+///     }
+///     Resume::Continue
+/// });
+/// # let _: LagrangianEvent<'_, 1> = kick;
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub struct Crossing {
+    /// Time of the crossing (the located root).
+    pub t: f64,
+    /// Index of the event (order of `with_event` calls, from 0).
+    pub event: usize,
+    /// Which crossing of this event it is, counted from 1 along the run and across restarts
+    /// (in the event's [`Direction`]: the count [`LagrangianEvent::terminal_after`] uses).
+    pub number: usize,
+}
 
 /// An integrand `(t, q, q̇) ↦ out` (`out` has the integrals' length).
 type IntegrandFn<'a, const N: usize> =
@@ -100,21 +127,34 @@ impl<'a, const N: usize> LagrangianEvent<'a, N> {
         self
     }
 
-    /// An action at each crossing, as DifferentialEquations.jl's `affect!`: it may change `q`
-    /// and `q̇` (an impact reverses a velocity, a rope going taut removes the radial one), or
-    /// switch a mode the model keeps in an atomic (a rope going slack), and says whether the
-    /// run goes on ([`Resume`]).
+    /// An action at each crossing, as DifferentialEquations.jl's `affect!`:
+    /// `action(crossing, &mut q, &mut q̇)` is told the [`Crossing`] (its time, the event's
+    /// index and the crossing's number), may change `q` and `q̇` (an impact reverses a
+    /// velocity, a rope going taut removes the radial one), or switch a mode the model keeps in
+    /// an atomic (a rope going slack), and says whether the run goes on ([`Resume`]).
     ///
-    /// The run then restarts at the crossing from the changed state with a fresh first step
-    /// (the old step's derivatives belong to the old state), and the restart is recorded in
-    /// [`Solution::restarts`] with the states before and after; [`Solution::t`] holds the
-    /// crossing time twice, with both states. Crossings of any event within the location
-    /// tolerance of the restart (2·(1e-13 + 4·ε·|t|)) are taken for the one that caused it and
-    /// are not reported again: put the changed state on the side of the surface the motion
-    /// leaves to, or on it.
+    /// If the action changed `q` or `q̇`, the run restarts at the crossing from the changed
+    /// state with a fresh first step (the old step's derivatives belong to the old state), and
+    /// the restart is recorded in [`Solution::restarts`] with the states before and after;
+    /// [`Solution::t`] holds the crossing time twice, with both states. An action that leaves
+    /// `q` and `q̇` as they were makes no restart: nothing is recorded but the crossing in
+    /// [`Solution::events`], no row is duplicated, and the motion goes on through the surface
+    /// (the integration still starts a fresh step there, so that a mode switched in an atomic
+    /// takes effect at the crossing).
+    ///
+    /// Crossings of any other event within the location tolerance of a restart
+    /// (2·(1e-13 + 4·ε·|t|)) are taken for the one that caused it and are not reported. For the
+    /// event itself the run is told what the action did: a state sent back to the side it came
+    /// from (an impact) or left on the surface, and found on the other side again after that
+    /// window, is a new crossing (located on the dense output if it was back in between); if
+    /// it goes through at once, within the window (bounces that accumulate, a ball put at rest
+    /// on the floor), the run fails with [`Error::InvalidOption`] named `on_event` (a Zeno
+    /// point), its trajectory kept: end it there with [`Resume::Stop`] (e.g. when the rebound
+    /// speed is small) or switch the model to a contact mode. A state kept moving through the
+    /// surface (a kick along another coordinate) passes it.
     pub fn on_event<F>(mut self, action: F) -> Self
     where
-        F: Fn(f64, &mut SVector<f64, N>, &mut SVector<f64, N>) -> Resume + Send + Sync + 'a,
+        F: Fn(Crossing, &mut SVector<f64, N>, &mut SVector<f64, N>) -> Resume + Send + Sync + 'a,
     {
         self.action = Some(Box::new(action));
         self
@@ -286,7 +326,8 @@ impl<'a, const N: usize> LagrangianProblem<'a, N> {
     }
 
     /// The sub-run from `(t, x)` to `t_end`: the stop and output times still ahead (all of them
-    /// for the first run), the events with the counts left.
+    /// for the first run), the events with the counts left, and how the event whose action
+    /// restarted the run takes its sign there.
     fn sub_problem(
         &self,
         t: f64,
@@ -294,11 +335,12 @@ impl<'a, const N: usize> LagrangianProblem<'a, N> {
         first: bool,
         counts: &[usize],
         dense: bool,
-    ) -> Result<Problem<'_, N, 2>, Error> {
+        rearm: Option<(usize, Rearm)>,
+    ) -> Problem<'_, N, 2> {
         let b = &self.base;
         let dir = if b.is_backward() { -1.0 } else { 1.0 };
         let ahead = |s: f64| dir * (s - t) > 0.0;
-        let mut p = Problem::new(t, x, b.t_end)?;
+        let mut p = Problem::restarted(t, x, b.t_end);
         p.stop_times = b.stop_times.iter().copied().filter(|&s| ahead(s)).collect();
         p.output_times = b
             .output_times
@@ -307,7 +349,7 @@ impl<'a, const N: usize> LagrangianProblem<'a, N> {
         p.record_steps = b.record_steps;
         p.dense_output = dense;
         p.quiet_start = !first;
-        for (ev, &count) in self.events.iter().zip(counts) {
+        for (j, (ev, &count)) in self.events.iter().zip(counts).enumerate() {
             let e = &ev.event;
             let g = &e.g;
             let (terminal, after) = match (&ev.action, e.terminal) {
@@ -325,9 +367,13 @@ impl<'a, const N: usize> LagrangianProblem<'a, N> {
                 terminal,
                 after,
                 interior: e.interior,
+                rearm: match rearm {
+                    Some((i, r)) if i == j => r,
+                    _ => Rearm::AsComputed,
+                },
             });
         }
-        Ok(p)
+        p
     }
 }
 
@@ -365,38 +411,44 @@ pub(crate) fn simulate<S: Solver + ?Sized, L: Lagrangian<N> + ?Sized, const N: u
     }
     let system = SecondOrder::new(model);
     let wants_dense = lp.base.dense_output;
+    let has_outputs = lp.base.output_times.is_some();
     let k = lp.integrand.as_ref().map_or(0, |(k, _)| *k);
+    let t_end = lp.base.t_end;
     let mut counts = vec![0usize; lp.events.len()];
     let (mut t, mut x) = (lp.base.t0, lp.base.x0);
     let mut total: Option<Solution<N, 2>> = None;
+    // How the event whose action fired takes its sign in the next sub-run.
+    let mut rearm: Option<(usize, Rearm)> = None;
+    // The last action's event and time, for a Zeno point (the same event again at once).
+    let mut last_action: Option<(usize, f64)> = None;
+    // Whether the next sub-run goes on without a restart (its first row is the last one).
+    let mut continuation = false;
     loop {
         let first = total.is_none();
-        let sub = match lp.sub_problem(t, x, first, &counts, wants_dense || k > 0) {
-            Ok(p) => p,
-            Err(e) => {
-                let Some(mut sol) = total else {
-                    return Err(Failure::empty(e));
-                };
-                if matches!(e, Error::InvalidOption { .. }) {
-                    // A restart within 1000 ulp of t_end: nothing is left to integrate; the
-                    // state after the action ends the run.
-                    if lp.base.output_times.is_none() {
-                        let at_restart = sol.final_integrals.clone();
-                        sol.t.push(t);
-                        sol.x.push(x);
-                        sol.integrals.extend_from_slice(&at_restart);
-                    }
-                    sol.span = sol.span.map(|(a, b, _)| (a, b, x));
-                    sol.stop = StopReason::Finished;
-                    return Ok(sol);
-                }
-                return Err(fail(sol, e));
+        if let Some(mut sol) = total.take_if(|_| t == t_end) {
+            // An action at t_end itself: nothing is left to integrate; the state after the
+            // action ends the run.
+            if !has_outputs && !continuation {
+                let at_restart = sol.final_integrals.clone();
+                sol.t.push(t);
+                sol.x.push(x);
+                sol.integrals.extend_from_slice(&at_restart);
             }
-        };
-        let (mut sol, error) = match solver.solve_second_order(&system, &sub) {
+            sol.span = sol.span.map(|(a, b, _)| (a, b, x));
+            sol.stop = StopReason::Finished;
+            return Ok(sol);
+        }
+        let sub = lp.sub_problem(t, x, first, &counts, wants_dense || k > 0, rearm);
+        // What is left of the span after a restart may be shorter than `Problem::new` allows
+        // (1000 ulp of t): the methods land a step on the end however short it is.
+        let run = solver.solve_second_order(&system, &sub);
+        let (mut sol, error) = match run {
             Ok(sol) => (sol, None),
             Err(f) => (*f.partial, Some(f.error)),
         };
+        if continuation {
+            drop_first_row(&mut sol);
+        }
         let offset = total
             .as_ref()
             .map_or_else(|| vec![0.0; k], |s| s.final_integrals.clone());
@@ -413,9 +465,9 @@ pub(crate) fn simulate<S: Solver + ?Sized, L: Lagrangian<N> + ?Sized, const N: u
                 *c += 1;
             }
         }
-        let stop = sol.stop;
+        let (stop, side) = (sol.stop, sol.terminal_side);
         let mut merged = merge(total, sol);
-        if let Some(e) = error.or(integrated.err()) {
+        if let Some(e) = integrated.err().or(error) {
             return Err(fail(merged, e));
         }
         let StopReason::Event(i) = stop else {
@@ -427,7 +479,8 @@ pub(crate) fn simulate<S: Solver + ?Sized, L: Lagrangian<N> + ?Sized, const N: u
         let Some(action) = ev.action.as_ref() else {
             return Ok(merged);
         };
-        if ev.event.terminal && counts.get(i).is_some_and(|&c| c >= ev.event.after) {
+        let number = counts.get(i).copied().unwrap_or(0);
+        if ev.event.terminal && number >= ev.event.after {
             return Ok(merged);
         }
         // The restart.
@@ -435,6 +488,26 @@ pub(crate) fn simulate<S: Solver + ?Sized, L: Lagrangian<N> + ?Sized, const N: u
             return Ok(merged);
         };
         let t_r = merged.run_time(s_r);
+        if let Some((j, t_prev)) = last_action {
+            if j == i && (t_r - t_prev).abs() <= quiet_window(t_prev) {
+                let error = Error::invalid_option(
+                    "on_event",
+                    t_r,
+                    format!(
+                        "an action that takes the state off the surface of event {i}: a Zeno \
+                         point at t = {}, where the state went through the surface again \
+                         within {} s of the action ({} restarts): bounces accumulate, or the \
+                         state was put on the surface moving into it (at rest on a floor). End \
+                         the run there from the action (Resume::Stop, e.g. when the rebound \
+                         speed is small), or switch the model to a contact mode",
+                        Short(t_r),
+                        Short(quiet_window(t_prev)),
+                        merged.restarts.len()
+                    ),
+                );
+                return Err(fail(merged, error));
+            }
+        }
         if merged.restarts.len() >= lp.max_restarts {
             let error = Error::invalid_option(
                 "max_restarts",
@@ -449,7 +522,12 @@ pub(crate) fn simulate<S: Solver + ?Sized, L: Lagrangian<N> + ?Sized, const N: u
             return Err(fail(merged, error));
         }
         let (mut q, mut qd) = columns(&before);
-        let resume = action(t_r, &mut q, &mut qd);
+        let crossing = Crossing {
+            t: t_r,
+            event: i,
+            number,
+        };
+        let resume = action(crossing, &mut q, &mut qd);
         let after = second_order_state(&q, &qd);
         if !after.iter().all(|v| v.is_finite()) {
             let error = Error::NonFinite {
@@ -458,14 +536,31 @@ pub(crate) fn simulate<S: Solver + ?Sized, L: Lagrangian<N> + ?Sized, const N: u
             };
             return Err(fail(merged, error));
         }
+        last_action = Some((i, t_r));
+        let at_restart = merged.final_integrals.clone();
+        if after == before {
+            // Nothing changed: no restart, no duplicated row; the motion goes on through.
+            if resume == Resume::Stop {
+                if has_outputs {
+                    merged.t.push(t_r);
+                    merged.x.push(after);
+                    merged.integrals.extend_from_slice(&at_restart);
+                }
+                merged.stop = StopReason::Event(i);
+                return Ok(merged);
+            }
+            rearm = (side != 0.0).then_some((i, Rearm::Passed(side)));
+            continuation = true;
+            (t, x) = (t_r, after);
+            total = Some(merged);
+            continue;
+        }
         merged.restarts.push(Restart {
             index: i,
             t: t_r,
             before,
             after,
         });
-        let at_restart = merged.final_integrals.clone();
-        let has_outputs = lp.base.output_times.is_some();
         // Both states at the crossing: without output times the run's own points hold
         // `before` (the event point) and the restarted run's first point is `after`.
         if has_outputs {
@@ -483,8 +578,76 @@ pub(crate) fn simulate<S: Solver + ?Sized, L: Lagrangian<N> + ?Sized, const N: u
             merged.stop = StopReason::Event(i);
             return Ok(merged);
         }
+        let dir = if lp.is_backward() { -1.0 } else { 1.0 };
+        rearm = Some((
+            i,
+            classify(&system, &ev.event.g, t_r, &before, &after, side, dir),
+        ));
+        continuation = false;
         (t, x) = (t_r, after);
         total = Some(merged);
+    }
+}
+
+/// How the event whose action changed the state at `(t, before → after)` takes its sign in
+/// the restarted run; `side` is the sign of `g` before the crossing (0 if unknown), `dir` the
+/// direction of the run in time (−1 backward: rates along the run are then −dg/dt).
+///
+/// On the surface (`g(after)` within the location noise of `g(before)`, or exactly 0), the
+/// rate `ġ = dg/dt` along the motion decides: kept going through (`ġ` of the sign away from
+/// `side`, not negligible against the approach rate) the state passed the surface; otherwise
+/// (sent back, or at rest on it) it is on the surface. Off the surface, `g` is taken as it is.
+fn classify<L: Lagrangian<N> + ?Sized, const N: usize>(
+    system: &SecondOrder<'_, L, N>,
+    g: &super::problem::EventFn<'_, N, 2>,
+    t: f64,
+    before: &SMatrix<f64, N, 2>,
+    after: &SMatrix<f64, N, 2>,
+    side: f64,
+    dir: f64,
+) -> Rearm {
+    if side == 0.0 {
+        return Rearm::AsComputed;
+    }
+    let rate = |x: &SMatrix<f64, N, 2>| -> Option<f64> {
+        let xdot = system.rhs(t, x).ok()?;
+        let (xs, vs) = (x.amax(), xdot.amax());
+        if !(vs > 0.0 && vs.is_finite()) {
+            return Some(0.0);
+        }
+        // A central difference along the tangent x ± δ·ẋ: exact for a g linear in x, and
+        // free of the motion's curvature (no second-order term of the trajectory).
+        let d = 1e-7 * (xs / vs).max(1e-3);
+        let up = g(t + d, &(x + xdot * d));
+        let down = g(t - d, &(x - xdot * d));
+        let r = dir * (up - down) / (2.0 * d);
+        r.is_finite().then_some(r)
+    };
+    let (Some(rb), Some(ra)) = (rate(before), rate(after)) else {
+        return Rearm::AsComputed;
+    };
+    let (gb, ga) = (g(t, before), g(t, after));
+    let noise = gb.abs() + rb.abs() * quiet_window(t);
+    if !ga.is_finite() || (ga != 0.0 && ga.abs() > 2.0 * noise) {
+        Rearm::AsComputed
+    } else if ra * side < -1e-6 * rb.abs() {
+        Rearm::Passed(side)
+    } else {
+        Rearm::OnSurface(side)
+    }
+}
+
+/// Drops the first row of a sub-run that goes on without a restart: it repeats the last row of
+/// the run before (its integrals too, which `integrate_along` has not built yet).
+fn drop_first_row<const N: usize>(sol: &mut Solution<N, 2>) {
+    let t0 = sol.span.map(|(a, _, _)| sol.run_time(a));
+    if sol.t.first().copied() == t0 && !sol.t.is_empty() {
+        sol.t.remove(0);
+        sol.x.remove(0);
+    }
+    if sol.steps_t.first().copied() == t0 && !sol.steps_t.is_empty() {
+        sol.steps_t.remove(0);
+        sol.steps_x.remove(0);
     }
 }
 
@@ -542,6 +705,10 @@ const GAUSS: [(f64, f64); 3] = [
 
 /// The integrals of `f` at every entry of `sol.t` and at the end, from `offset` at the start,
 /// by quadrature on the dense output (see [`LagrangianProblem::with_integrals`]).
+///
+/// A non-finite integrand value, or a running sum that overflows, is an error timed at the
+/// start of the step where it happened: the solution is cut there (rows, steps, events and
+/// dense output), so that every row kept has its finite integrals.
 fn integrate_along<const N: usize>(
     sol: &mut Solution<N, 2>,
     k: usize,
@@ -573,9 +740,10 @@ fn integrate_along<const N: usize>(
             f(sigma * s, &q, &qd, &mut buf);
             if let Some(j) = buf.iter().position(|v| !v.is_finite()) {
                 return Err(Error::NonFinite {
-                    t: sigma * s,
+                    t: sigma * a,
                     quantity: format!(
-                        "integrand component {j} (LagrangianProblem::with_integrals)"
+                        "integrand component {j} (LagrangianProblem::with_integrals) at t = {}",
+                        Short(sigma * s)
                     ),
                 });
             }
@@ -585,24 +753,78 @@ fn integrate_along<const N: usize>(
         }
         Ok(())
     };
+    let overflow = |values: &[f64], a: f64| -> Result<(), Error> {
+        match values.iter().position(|v| !v.is_finite()) {
+            Some(j) => Err(Error::NonFinite {
+                t: sigma * a,
+                quantity: format!(
+                    "integral component {j} (LagrangianProblem::with_integrals): its running sum \
+                     overflows past ±{:e} in the step from t = {}",
+                    f64::MAX,
+                    Short(sigma * a)
+                ),
+            }),
+            None => Ok(()),
+        }
+    };
     let mut j = 0;
     let n = sol.t.len();
-    for seg in &sol.segments {
+    let mut result = Ok(());
+    let mut cut = None;
+    'steps: for (m, seg) in sol.segments.iter().enumerate() {
         let a = seg.t0;
         let b = (seg.t0 + seg.h).min(s_end);
-        while j < n && sigma * sol.t[j] <= b {
-            quad(seg, a, (sigma * sol.t[j]).max(a), &mut part)?;
-            out.extend(acc.iter().zip(&part).map(|(x, y)| x + y));
+        let mut whole = vec![0.0; k];
+        let step = quad(seg, a, b, &mut whole).and_then(|()| {
+            let sum: Vec<f64> = acc.iter().zip(&whole).map(|(x, y)| x + y).collect();
+            overflow(&sum, a)
+        });
+        if let Err(e) = step {
+            (result, cut) = (Err(e), Some((m, a)));
+            break;
+        }
+        let rows = out.len();
+        let mut jj = j;
+        while jj < n && sigma * sol.t[jj] <= b {
+            let row = quad(seg, a, (sigma * sol.t[jj]).max(a), &mut part).and_then(|()| {
+                let sum: Vec<f64> = acc.iter().zip(&part).map(|(x, y)| x + y).collect();
+                overflow(&sum, a).map(|()| sum)
+            });
+            match row {
+                Ok(sum) => out.extend(sum),
+                Err(e) => {
+                    out.truncate(rows);
+                    (result, cut) = (Err(e), Some((m, a)));
+                    break 'steps;
+                }
+            }
+            jj += 1;
+        }
+        j = jj;
+        acc.iter_mut().zip(&whole).for_each(|(x, y)| *x += y);
+    }
+    if let Some((m, a)) = cut {
+        // Keep what lies up to the start of the failing step, where the integrals are finite.
+        let x_a = sol.segments[m].c[0];
+        let keep = |times: &[f64]| times.iter().take_while(|&&t| sigma * t <= a).count();
+        let rows = out.len() / k.max(1);
+        sol.t.truncate(rows);
+        sol.x.truncate(rows);
+        let steps = keep(&sol.steps_t);
+        sol.steps_t.truncate(steps);
+        sol.steps_x.truncate(steps);
+        let events = sol.events.iter().take_while(|e| sigma * e.t <= a).count();
+        sol.events.truncate(events);
+        sol.segments.truncate(m);
+        sol.span = sol.span.map(|(s0, _, _)| (s0, a, x_a));
+        sol.stop = StopReason::Failed;
+    } else {
+        while j < n {
+            out.extend_from_slice(&acc);
             j += 1;
         }
-        quad(seg, a, b, &mut part)?;
-        acc.iter_mut().zip(&part).for_each(|(x, y)| *x += y);
-    }
-    while j < n {
-        out.extend_from_slice(&acc);
-        j += 1;
     }
     sol.integrals = out;
     sol.final_integrals = acc;
-    Ok(())
+    result
 }

@@ -111,7 +111,9 @@ mod rodas;
 mod solution;
 
 pub use dopri5::Dopri5;
-pub use lagrangian_problem::{LagrangianEvent, LagrangianProblem, Resume, DEFAULT_MAX_RESTARTS};
+pub use lagrangian_problem::{
+    Crossing, LagrangianEvent, LagrangianProblem, Resume, DEFAULT_MAX_RESTARTS,
+};
 pub use options::Options;
 pub use problem::{Direction, Event, Problem, MAX_INTERIOR_CHECKS};
 pub use rk4::Rk4;

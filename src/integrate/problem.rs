@@ -7,7 +7,7 @@ use std::fmt;
 
 /// An event function `g(t, x)`; `Send + Sync` so that a [`Problem`] can be shared by threads
 /// (e.g. one problem solved with several methods at once).
-type EventFn<'a, const R: usize, const C: usize> =
+pub(crate) type EventFn<'a, const R: usize, const C: usize> =
     dyn Fn(f64, &SMatrix<f64, R, C>) -> f64 + Send + Sync + 'a;
 
 /// The most interior sign checks per step an event may ask for ([`Event::interior_checks`]).
@@ -66,6 +66,30 @@ pub struct Event<'a, const R: usize, const C: usize> {
     /// The crossing (counted from 1) at which a terminal event ends the run.
     pub(crate) after: usize,
     pub(crate) interior: usize,
+    /// How the run takes `g` at its start (set by the Lagrangian route for the event whose
+    /// action restarted the run; [`Rearm::AsComputed`] otherwise).
+    pub(crate) rearm: Rearm,
+}
+
+/// How an event takes its sign at the start of a run that restarts at one of its crossings.
+///
+/// The located crossing is within the location tolerance of the true one, so `g` of the
+/// restarted state has either sign at rounding level, and says nothing about the side the
+/// motion is on: the Lagrangian route tells the run what the action did instead.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Rearm {
+    /// `g(t0)` as computed (in a restarted run, crossings within the quiet window of `t0` are
+    /// the one that caused the restart).
+    AsComputed,
+    /// The state is on the surface, come from the side of sign `side` and sent back towards
+    /// it, or left at rest on it, by the action (an impact, a plastic stop). Leaving the
+    /// surface to that side is no crossing; arriving on the other side after the quiet window
+    /// is one, in the direction of the crossing that restarted the run (located on the dense
+    /// output if `g` was back on `side` in between, else at the surface: a Zeno point).
+    OnSurface(f64),
+    /// The motion went on through the surface from the side of sign `side` (the action left
+    /// the state unchanged, or kept it moving through): `g` is on the other side.
+    Passed(f64),
 }
 
 impl<'a, const R: usize, const C: usize> Event<'a, R, C> {
@@ -77,6 +101,7 @@ impl<'a, const R: usize, const C: usize> Event<'a, R, C> {
             terminal: false,
             after: 1,
             interior: 0,
+            rearm: Rearm::AsComputed,
         }
     }
 
@@ -242,6 +267,24 @@ impl<'a, const R: usize, const C: usize> Problem<'a, R, C> {
         })
     }
 
+    /// The run of the Lagrangian route that restarts at `(t0, x0)` after an event action: as
+    /// [`new`](Self::new) without its shortest-span rule (the user's span passed it; what is
+    /// left of it after a restart may be shorter). `t_end ≠ t0` and finite values are the
+    /// caller's to ensure.
+    pub(crate) fn restarted(t0: f64, x0: SMatrix<f64, R, C>, t_end: f64) -> Self {
+        Problem {
+            t0,
+            x0,
+            t_end,
+            stop_times: Vec::new(),
+            output_times: None,
+            record_steps: false,
+            dense_output: false,
+            events: Vec::new(),
+            quiet_start: true,
+        }
+    }
+
     /// Times at which the right-hand side is discontinuous (a motor switched off, a brake
     /// applied). The integrator lands exactly on each, never evaluates the right-hand side at
     /// a stop time itself (the step that ends there sees the left limit, the next step starts
@@ -380,6 +423,7 @@ impl<'a, const R: usize, const C: usize> Problem<'a, R, C> {
                     terminal: ev.terminal,
                     after: ev.after,
                     interior: ev.interior,
+                    rearm: ev.rearm,
                 })
                 .collect(),
             quiet_start: self.quiet_start,

@@ -160,6 +160,10 @@ pub struct Solution<const R: usize, const C: usize> {
     /// Whether the run went backward: `segments` and `span` are then in `s = −t`.
     #[cfg_attr(feature = "io", serde(default))]
     pub(crate) reversed: bool,
+    /// The sign of the terminal event's `g` before the crossing that ended the run (0 if none
+    /// or unknown), for the Lagrangian route's restart.
+    #[cfg_attr(feature = "io", serde(skip))]
+    pub(crate) terminal_side: f64,
 }
 
 /// A restart: at `t` the action of event `index` changed the state from `before` to `after`,
@@ -196,6 +200,7 @@ impl<const R: usize, const C: usize> Solution<R, C> {
             dense_output: false,
             span: None,
             reversed: false,
+            terminal_side: 0.0,
         }
     }
 

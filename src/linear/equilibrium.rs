@@ -17,6 +17,7 @@
 
 use super::jacobian::rest_forces;
 use super::{linearize, Linearization};
+use crate::error::Short;
 use crate::{Error, Lagrangian};
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
@@ -138,6 +139,14 @@ pub struct Equilibrium<const N: usize> {
     /// Directions of the free coordinates that the stiffness does not see (rigid-body
     /// directions: a crane's free slew, a hoist with its rope), from the last iteration.
     pub free_directions: usize,
+    /// The scale of the forces the residual sums: the largest `|Q| + |h| + |∂Φ/∂q̇| + |∂U/∂q|`
+    /// over the coordinates, at `q0` and every iterate (N or N·m).
+    pub force_scale: f64,
+    /// The largest residual of the free coordinates over [`force_scale`](Self::force_scale):
+    /// at rounding level (≲ 1e-12) for an equilibrium the forces balance. An equilibrium whose
+    /// residual is above 1e-8 of the forces is returned only where the residual is what one
+    /// ulp of `q` changes (the forces vary linearly over it), else refused.
+    pub relative_residual: f64,
     /// The linearisation at the equilibrium (for the modes).
     pub linearization: Linearization<N>,
 }
@@ -203,7 +212,7 @@ pub fn static_equilibrium<L: Lagrangian<N> + ?Sized, const N: usize>(
     let mut free_directions = 0;
     for iteration in 0..options.max_iterations {
         if norm <= options.residual_tolerance {
-            return finish(model, t, q, force, iteration, free_directions);
+            return finish(model, t, q, force, iteration, free_directions, scale, &free);
         }
         let (step, nullity) = newton_step(&stiffness, &force, &free, options.rank_tolerance);
         free_directions = nullity;
@@ -240,8 +249,39 @@ pub fn static_equilibrium<L: Lagrangian<N> + ?Sized, const N: usize>(
             // worth less than `step_tolerance` of displacement. (The net force alone cannot
             // tell: on a purely conservative system it is the gradient of U, whose size at the
             // equilibrium says nothing about the forces it balances.)
-            if free_directions == 0 || norm <= ROUNDING_FLOOR * scale {
-                return finish(model, t, q, force, iteration + 1, free_directions);
+            if norm <= ROUNDING_FLOOR * scale
+                || (free_directions == 0 && resolved(model, t, &q, &force, &stiffness, &free))
+            {
+                return finish(
+                    model,
+                    t,
+                    q,
+                    force,
+                    iteration + 1,
+                    free_directions,
+                    scale,
+                    &free,
+                );
+            }
+            if free_directions == 0 {
+                let ulp = q.iter().fold(0.0_f64, |m, v| m.max(v.next_up() - v));
+                return Err(not_converged(
+                    iteration + 1,
+                    &q,
+                    norm,
+                    &format!(
+                        "Newton's step vanished (below the resolution of q: at |q| = {} \
+                         neighbouring doubles are {} apart) with the residual {} = {} of the \
+                         forces' scale {}, and the forces do not vary linearly over one ulp of \
+                         q there: no equilibrium can be resolved near this q (start from a q \
+                         of the model's own scale)",
+                        Short(q.amax()),
+                        Short(ulp),
+                        Short(norm),
+                        Short(norm / scale),
+                        Short(scale)
+                    ),
+                ));
             }
             return Err(not_converged(
                 iteration + 1,
@@ -309,6 +349,7 @@ fn validate(options: &EquilibriumOptions, n: usize) -> Result<(), Error> {
     Ok(())
 }
 
+#[allow(clippy::too_many_arguments)]
 fn finish<L: Lagrangian<N> + ?Sized, const N: usize>(
     model: &L,
     t: f64,
@@ -316,14 +357,55 @@ fn finish<L: Lagrangian<N> + ?Sized, const N: usize>(
     residual: SVector<f64, N>,
     iterations: usize,
     free_directions: usize,
+    force_scale: f64,
+    free: &[usize],
 ) -> Result<Equilibrium<N>, Error> {
+    let norm = largest(&residual, free);
+    let relative_residual = if norm == 0.0 { 0.0 } else { norm / force_scale };
     Ok(Equilibrium {
         q,
         residual,
         iterations,
         free_directions,
+        force_scale,
+        relative_residual,
         linearization: linearize(model, t, &q, &SVector::zeros())?,
     })
+}
+
+/// Whether a residual that Newton's step can no longer reduce is what the resolution of `q`
+/// leaves: one ulp of each free coordinate changes the forces as the stiffness predicts (to
+/// half of that change, beside the residuals themselves), and the residual is within a few
+/// such changes. At `q = 1e300` with `U = sin q` an ulp is 1e284 and the forces change by
+/// O(1), not by `K·ulp`: no equilibrium is resolved there.
+fn resolved<L: Lagrangian<N> + ?Sized, const N: usize>(
+    model: &L,
+    t: f64,
+    q: &SVector<f64, N>,
+    force: &SVector<f64, N>,
+    stiffness: &SMatrix<f64, N, N>,
+    free: &[usize],
+) -> bool {
+    let mut floor = SVector::<f64, N>::zeros();
+    for &i in free {
+        let u = q[i].next_up() - q[i];
+        let mut probe = *q;
+        probe[i] += u;
+        let Ok((f, _, _)) = rest_forces(model, t, &probe) else {
+            return false;
+        };
+        for &r in free {
+            // F(q + u·eᵢ) ≈ F(q) − K[:, i]·u.
+            let predicted = -stiffness[(r, i)] * u;
+            let change = f[r] - force[r];
+            let slack = 0.5 * predicted.abs() + 2.0 * (force[r].abs() + f[r].abs());
+            if !((change - predicted).abs() <= slack) {
+                return false;
+            }
+            floor[r] += predicted.abs();
+        }
+    }
+    free.iter().all(|&r| force[r].abs() <= 4.0 * floor[r])
 }
 
 /// The largest residual among the free coordinates.

@@ -465,7 +465,10 @@ impl<const N: usize> Linearization<N> {
     /// [`Error::InvalidOption`] if `tolerance` is not in `[0, 1)`; [`Error::NonFinite`] if `M` or
     /// `K` holds NaN or an infinity; [`Error::MassMatrixNotPositiveDefinite`] (with the
     /// linearisation's `t`) if Cholesky fails on `M`; [`Error::NotConverged`] if the symmetric
-    /// QR iteration does not converge.
+    /// QR iteration does not converge; [`Error::OutOfRange`] if an `ω²` or a shape leaves
+    /// f64's range (`K/M` beyond 1.8e308). `M` and `K` are scaled by powers of 2 to a largest
+    /// entry of about 1 before the eigenproblem, so that any finite scale works; entries more
+    /// than ~1e290 below the largest of their matrix then lose precision.
     pub fn undamped_modes_with(&self, tolerance: f64) -> Result<UndampedModes<N>, Error> {
         check_tolerance(tolerance)?;
         check_finite(self.t, &self.mass, "mass matrix M")?;
@@ -477,16 +480,31 @@ impl<const N: usize> Linearization<N> {
                 max_abs_omega_squared: 0.0,
             });
         }
-        let m = symmetric_part(&self.mass);
-        let k = symmetric_part(&self.stiffness);
+        let m_orig = symmetric_part(&self.mass);
+        let k_orig = symmetric_part(&self.stiffness);
         let c = symmetric_part(&self.damping);
-        let not_pd = || spd::not_positive_definite(self.t, &m);
+        // Solved for M·2^−em and K·2^−ek (exact), whose largest entries are about 1: near
+        // f64::MAX the QR iteration's squares overflow (K = diag(f64::MAX, 1) gave NaN
+        // frequencies). Then ω² = ω'²·2^(ek − em) and φ = φ'·2^(−em/2) (em even).
+        let (em, ek) = (
+            binary_exponent(m_orig.amax()) & !1,
+            binary_exponent(k_orig.amax()),
+        );
+        let m = m_orig * pow2(-em);
+        let k = k_orig * pow2(-ek);
+        let phi_scale = pow2(-em / 2);
+        let not_pd = || spd::not_positive_definite(self.t, &m_orig);
         let l = m.cholesky().ok_or_else(not_pd)?.l();
         // L⁻¹ K_s L⁻ᵀ by two triangular solves instead of an explicit inverse.
         let x = l.solve_lower_triangular(&k).ok_or_else(not_pd)?;
         let s = l
             .solve_lower_triangular(&x.transpose())
             .ok_or_else(not_pd)?;
+        check_finite(
+            self.t,
+            &s,
+            "L⁻¹KL⁻ᵀ (K and M scaled to 1: their dynamic range exceeds f64's range)",
+        )?;
         let s = DMatrix::from_iterator(N, N, symmetric_part(&s).iter().copied());
         let eig = SymmetricEigen::try_new(s, f64::EPSILON, 1000 * N.max(1)).ok_or_else(|| {
             Error::NotConverged {
@@ -497,22 +515,37 @@ impl<const N: usize> Linearization<N> {
                 reason: EIGEN_ADVICE.into(),
             }
         })?;
-        let max_abs = eig.eigenvalues.amax();
-        let threshold = tolerance * max_abs;
+        let max_abs_scaled = eig.eigenvalues.amax();
+        let max_abs = ldexp(max_abs_scaled, ek - em);
+        if !max_abs.is_finite() {
+            return Err(Error::OutOfRange {
+                quantity: "largest |ω²| of the undamped modes".into(),
+                value: max_abs,
+                valid: format!(
+                    "a value within f64's range (< {:e}): K / M reaches {:e} · 2^{}",
+                    f64::MAX,
+                    max_abs_scaled,
+                    ek - em
+                ),
+            });
+        }
+        let threshold = tolerance * max_abs_scaled;
         let (k_norm, m_norm) = (k.norm(), m.norm());
         let mut modes = Vec::with_capacity(N);
         for i in 0..N {
-            let w2 = eig.eigenvalues[i];
+            let w2s = eig.eigenvalues[i];
+            let w2 = ldexp(w2s, ek - em);
             let y = SVector::<f64, N>::from_iterator(eig.eigenvectors.column(i).iter().copied());
-            let mut phi = l.tr_solve_lower_triangular(&y).ok_or_else(not_pd)?;
-            let kind = if w2.abs() <= threshold {
+            let phis = l.tr_solve_lower_triangular(&y).ok_or_else(not_pd)?;
+            let kind = if w2s.abs() <= threshold {
                 ModeKind::RigidBody
-            } else if w2 < 0.0 {
+            } else if w2s < 0.0 {
                 ModeKind::Unstable
             } else {
                 ModeKind::Elastic
             };
-            let (energy_fraction, dominant) = energy_fractions(&m, &phi);
+            let (energy_fraction, dominant) = energy_fractions(&m, &phis);
+            let mut phi = phis * phi_scale;
             if phi[dominant] < 0.0 {
                 phi = -phi;
             }
@@ -526,8 +559,19 @@ impl<const N: usize> Linearization<N> {
             } else {
                 0.0
             };
+            // Relative, so the same in the scaled problem.
             let residual =
-                (k * phi - m * phi * w2).norm() / ((k_norm + w2.abs() * m_norm) * phi.norm());
+                (k * phis - m * phis * w2s).norm() / ((k_norm + w2s.abs() * m_norm) * phis.norm());
+            if !(w2.is_finite() && omega.is_finite() && phi.iter().all(|v| v.is_finite())) {
+                return Err(Error::OutOfRange {
+                    quantity: format!("undamped mode {i} (ω² or its mass-normalised shape)"),
+                    value: w2,
+                    valid: format!(
+                        "a mode within f64's range: M's and K's largest entries are 2^{em} and \
+                         2^{ek}, too far apart"
+                    ),
+                });
+            }
             modes.push(UndampedMode {
                 omega_squared: w2,
                 omega,
@@ -566,7 +610,8 @@ impl<const N: usize> Linearization<N> {
     ///
     /// # Errors
     /// [`Error::NonFinite`] if `M`, `C` or `K` holds NaN or an infinity;
-    /// [`Error::MassMatrixNotPositiveDefinite`] if Cholesky fails on `M`.
+    /// [`Error::MassMatrixNotPositiveDefinite`] if Cholesky fails on `M`; [`Error::OutOfRange`]
+    /// if an entry of `M⁻¹K` or `M⁻¹C` overflows (their scales beyond f64's range of 1.8e308).
     pub fn state_matrix(&self) -> Result<DMatrix<f64>, Error> {
         check_finite(self.t, &self.mass, "mass matrix M")?;
         check_finite(self.t, &self.damping, "damping matrix C")?;
@@ -577,6 +622,22 @@ impl<const N: usize> Linearization<N> {
             .ok_or_else(|| spd::not_positive_definite(self.t, &m))?;
         let mk = chol.solve(&self.stiffness);
         let mc = chol.solve(&self.damping);
+        for (product, name) in [(&mk, "M⁻¹K"), (&mc, "M⁻¹C")] {
+            if let Some(v) = product.iter().find(|v| !v.is_finite()) {
+                return Err(Error::OutOfRange {
+                    quantity: format!("an entry of {name} in the state matrix"),
+                    value: *v,
+                    valid: format!(
+                        "entries within f64's range (< {:e}): M's smallest scale against K's or \
+                         C's largest overflows (M ≈ {:e}, K ≈ {:e}, C ≈ {:e} at most)",
+                        f64::MAX,
+                        m.amax(),
+                        self.stiffness.amax(),
+                        self.damping.amax()
+                    ),
+                });
+            }
+        }
         let mut a = DMatrix::zeros(2 * N, 2 * N);
         for i in 0..N {
             a[(i, N + i)] = 1.0;
@@ -728,6 +789,27 @@ impl<const N: usize> Linearization<N> {
     }
 }
 
+/// The binary exponent `e` with `2^e ≤ x < 2^(e+1)` (0 for 0 or a non-finite `x`), clamped so
+/// that `2^−e` is a normal number.
+fn binary_exponent(x: f64) -> i32 {
+    if x > 0.0 && x.is_finite() {
+        (x.log2().floor() as i32).clamp(-1020, 1020)
+    } else {
+        0
+    }
+}
+
+/// `2^e` for `|e| ≤ 1020` (exact).
+fn pow2(e: i32) -> f64 {
+    2f64.powi(e)
+}
+
+/// `x·2^e` for `|e| ≤ 2040`, by two exact factors (one `2^e` would overflow first).
+fn ldexp(x: f64, e: i32) -> f64 {
+    let half = e / 2;
+    x * pow2(half) * pow2(e - half)
+}
+
 /// `(A + Aᵀ)/2`.
 fn symmetric_part<const N: usize>(a: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
     (a + a.transpose()) * 0.5
@@ -791,7 +873,7 @@ fn state_eigenvalues(mut a: DMatrix<f64>, t: f64) -> Result<Vec<Complex<f64>>, E
     if n == 0 {
         return Ok(Vec::new());
     }
-    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut a);
+    balance(&mut a);
     // nalgebra counts one sweep per deflation attempt; LAPACK allows 30 per eigenvalue.
     let budget = 30 * n.max(10);
     let schur = Schur::try_new(a, f64::EPSILON, budget).ok_or_else(|| Error::NotConverged {
@@ -847,6 +929,69 @@ fn state_eigenvalues(mut a: DMatrix<f64>, t: f64) -> Result<Vec<Complex<f64>>, E
     }
     out.sort_by(|x, y| x.norm().total_cmp(&y.norm()).then(x.im.total_cmp(&y.im)));
     Ok(out)
+}
+
+/// The most sweeps of [`balance`]; LAPACK's `dgebal` needs a handful on ordinary matrices.
+const MAX_BALANCE_SWEEPS: usize = 100;
+
+/// Parlett–Reinsch balancing (EISPACK's `balanc`, LAPACK's `dgebal` without its permutations):
+/// the diagonal similarity `D⁻¹AD` by powers of 2 that brings each index's off-diagonal row
+/// and column norms within a factor 2 of each other, so that the QR iteration does not see the
+/// artificial range of units (N and N·m, a mass of 1e-200 beside one of 1). Powers of 2 are
+/// exact, so the eigenvalues are unchanged.
+///
+/// Used instead of nalgebra's `balance_parlett_reinsch`, which (0.35) squares the row and
+/// column norms: once an entry exceeds ~1.3e154 (a state matrix of `M = diag(1e-200, 1)`) the
+/// squares are infinite and its loop never ends. This one sums absolute values (no squares),
+/// stops after [`MAX_BALANCE_SWEEPS`] sweeps (an unbalanced matrix only costs accuracy), never
+/// scales by more than 2^±300 per sweep, and skips a scaling that would overflow or underflow
+/// an entry.
+fn balance(a: &mut DMatrix<f64>) {
+    let n = a.nrows();
+    const CAP: f64 = 2.037_035_976_334_486e90; // 2^300
+    for _ in 0..MAX_BALANCE_SWEEPS {
+        let mut converged = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0_f64, 0.0_f64);
+            for j in (0..n).filter(|&j| j != i) {
+                c += a[(j, i)].abs();
+                r += a[(i, j)].abs();
+            }
+            if !(c > 0.0 && r > 0.0 && c.is_finite() && r.is_finite()) {
+                continue;
+            }
+            let s = c + r;
+            // f = 2^k with c·f ≈ r/f; cf tracks c·f².
+            let (mut f, mut cf) = (1.0_f64, c);
+            while cf < 0.5 * r && f < CAP {
+                f *= 2.0;
+                cf *= 4.0;
+            }
+            while cf >= 2.0 * r && f > 1.0 / CAP {
+                f *= 0.5;
+                cf *= 0.25;
+            }
+            if (cf + r) / f >= 0.95 * s {
+                continue;
+            }
+            let representable = (0..n).filter(|&j| j != i).all(|j| {
+                let (row, col) = (a[(i, j)] / f, a[(j, i)] * f);
+                let ok = |old: f64, new: f64| new.is_finite() && (old == 0.0 || new != 0.0);
+                ok(a[(i, j)], row) && ok(a[(j, i)], col)
+            });
+            if !representable {
+                continue;
+            }
+            converged = false;
+            for j in 0..n {
+                a[(i, j)] /= f;
+                a[(j, i)] *= f;
+            }
+        }
+        if converged {
+            return;
+        }
+    }
 }
 
 /// A null vector of the (nearly) singular `p` by inverse iteration, orthogonal to `deflate`
