@@ -466,9 +466,10 @@ impl<const N: usize> Linearization<N> {
     /// `K` holds NaN or an infinity; [`Error::MassMatrixNotPositiveDefinite`] (with the
     /// linearisation's `t`) if Cholesky fails on `M`; [`Error::NotConverged`] if the symmetric
     /// QR iteration does not converge; [`Error::OutOfRange`] if an `ω²` or a shape leaves
-    /// f64's range (`K/M` beyond 1.8e308). `M` and `K` are scaled by powers of 2 to a largest
-    /// entry of about 1 before the eigenproblem, so that any finite scale works; entries more
-    /// than ~1e290 below the largest of their matrix then lose precision.
+    /// f64's range (`K/M` beyond 1.8e308, or a non-zero `ω²` below 2.2e-308), or if an entry
+    /// of `M` or `K` is more than ~1e307 below the largest of its matrix. `M` and `K` are
+    /// scaled by powers of 2 to a largest entry of about 1 before the eigenproblem, so that any
+    /// finite scale works; the range within one matrix is what that scaling cannot keep.
     pub fn undamped_modes_with(&self, tolerance: f64) -> Result<UndampedModes<N>, Error> {
         check_tolerance(tolerance)?;
         check_finite(self.t, &self.mass, "mass matrix M")?;
@@ -493,6 +494,11 @@ impl<const N: usize> Linearization<N> {
         let m = m_orig * pow2(-em);
         let k = k_orig * pow2(-ek);
         let phi_scale = pow2(-em / 2);
+        // An entry that the scaling pushed below f64's normal range has lost digits (or is 0):
+        // its modes would come out wrong without a word (K = diag(1.2e-61, 1e255) gave ω off
+        // by 1.8e-8), so such a range is refused.
+        check_scaled_range(&m_orig, &m, "mass matrix M")?;
+        check_scaled_range(&k_orig, &k, "stiffness matrix K")?;
         let not_pd = || spd::not_positive_definite(self.t, &m_orig);
         let l = m.cholesky().ok_or_else(not_pd)?.l();
         // L⁻¹ K_s L⁻ᵀ by two triangular solves instead of an explicit inverse.
@@ -562,7 +568,11 @@ impl<const N: usize> Linearization<N> {
             // Relative, so the same in the scaled problem.
             let residual =
                 (k * phis - m * phis * w2s).norm() / ((k_norm + w2s.abs() * m_norm) * phis.norm());
-            if !(w2.is_finite() && omega.is_finite() && phi.iter().all(|v| v.is_finite())) {
+            // ω² below f64's normal range has lost digits as surely as one above it overflows.
+            let underflowed = w2s != 0.0 && w2.abs() < f64::MIN_POSITIVE;
+            if underflowed
+                || !(w2.is_finite() && omega.is_finite() && phi.iter().all(|v| v.is_finite()))
+            {
                 return Err(Error::OutOfRange {
                     quantity: format!("undamped mode {i} (ω² or its mass-normalised shape)"),
                     value: w2,
@@ -797,6 +807,30 @@ fn binary_exponent(x: f64) -> i32 {
     } else {
         0
     }
+}
+
+/// Refuses a matrix whose non-zero entries, scaled by a power of 2 to a largest entry of about
+/// 1, fall below f64's normal range (a dynamic range within the matrix beyond ~1e307): those
+/// entries would have lost precision, or vanished.
+fn check_scaled_range<const N: usize>(
+    original: &SMatrix<f64, N, N>,
+    scaled: &SMatrix<f64, N, N>,
+    name: &str,
+) -> Result<(), Error> {
+    for (o, s) in original.iter().zip(scaled.iter()) {
+        if *o != 0.0 && s.abs() < f64::MIN_POSITIVE {
+            return Err(Error::OutOfRange {
+                quantity: format!("an entry of the {name}"),
+                value: *o,
+                valid: format!(
+                    "entries within a dynamic range of ~1e307 of the matrix's largest ({:e}): \
+                     scaled to it, this one leaves f64's normal range and would lose precision",
+                    original.amax()
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// `2^e` for `|e| ≤ 1020` (exact).
