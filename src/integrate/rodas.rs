@@ -901,10 +901,15 @@ impl Rodas4 {
                         }
                         // As rodas.f: a step that would leave less than 0.01 % of h is
                         // stretched to the target.
+                        let floor = (t.abs() * UROUND).max(f64::MIN_POSITIVE);
                         if t + 1.0001 * h >= target {
                             (target - t, target, true)
-                        } else if h.is_nan() || 0.1 * h <= (t.abs() * UROUND).max(f64::MIN_POSITIVE)
-                        {
+                        } else if !h.is_nan() && 0.1 * h <= floor && target - t <= 20.0 * floor {
+                            // What is left to the target is itself within two of the smallest
+                            // steps t can resolve (a restart a few ulp before t_end, t = 1e12):
+                            // the one step there is, straight to it, rather than an underflow.
+                            (target - t, target, true)
+                        } else if h.is_nan() || 0.1 * h <= floor {
                             return Err(pending.unwrap_or(Error::StepSizeUnderflow { t, h }));
                         } else {
                             (h, t + h, false)
