@@ -20,6 +20,11 @@ use std::f64::consts::PI;
 use std::sync::mpsc;
 use std::time::Duration;
 
+// Fixed seeds by default (docs/testing.md): CI runs the same cases every time;
+// LAGRANGIAN_RANDOM_SEEDS=1 draws fresh ones.
+#[path = "support/seeds.rs"]
+mod seeds;
+
 const G: f64 = 9.81;
 
 /// A ball of unit mass at height `q` under gravity `g`.
@@ -171,10 +176,13 @@ fn a_state_put_exactly_on_the_surface_is_not_let_through() {
 /// at it; no run ends below the floor.
 #[test]
 fn random_bouncing_balls_never_end_below_the_floor() {
-    let config = ProptestConfig {
-        cases: 24,
-        ..ProptestConfig::default()
-    };
+    let config = seeds::seeded(
+        ProptestConfig {
+            cases: 24,
+            ..ProptestConfig::default()
+        },
+        "random_bouncing_balls_never_end_below_the_floor",
+    );
     proptest!(config, |(e in 0.05f64..0.9, h0 in 0.01f64..100.0, g in 0.5f64..50.0,
                         span in 0.2f64..3.0, m in 0usize..3)| {
         let method = ["rk4", "dopri5", "rodas4"][m];
@@ -253,10 +261,13 @@ fn a_restart_within_1000_ulp_of_t_end_still_integrates_to_t_end() {
 /// closed form q = sin(t − t_r) after the reversal.
 #[test]
 fn random_restarts_near_t_end_keep_the_span_and_its_output_times() {
-    let config = ProptestConfig {
-        cases: 32,
-        ..ProptestConfig::default()
-    };
+    let config = seeds::seeded(
+        ProptestConfig {
+            cases: 32,
+            ..ProptestConfig::default()
+        },
+        "random_restarts_near_t_end_keep_the_span_and_its_output_times",
+    );
     proptest!(config, |(e in 0.0f64..12.5, ulps in 10.0f64..3000.0, m in 0usize..2)| {
         let t0 = 10f64.powf(e);
         let ulp = t0.next_up() - t0;
@@ -321,10 +332,13 @@ fn an_integral_that_overflows_is_an_error_not_an_infinite_ok() {
 /// only where c·T passes half of f64::MAX, and keeps finite integrals on every row.
 #[test]
 fn random_overflowing_integrals_are_errors_with_finite_rows() {
-    let config = ProptestConfig {
-        cases: 32,
-        ..ProptestConfig::default()
-    };
+    let config = seeds::seeded(
+        ProptestConfig {
+            cases: 32,
+            ..ProptestConfig::default()
+        },
+        "random_overflowing_integrals_are_errors_with_finite_rows",
+    );
     proptest!(config, |(c in 1e300f64..1.7e308, span in 0.5f64..200.0, h in 0.01f64..5.0,
                         m in 0usize..2)| {
         let p = LagrangianProblem::new(0.0, vector![1.0], vector![0.0], span)
@@ -460,10 +474,13 @@ fn undamped_modes_of_extreme_stiffness_are_finite_or_refused() {
 /// answer is the closed form `ω = √(k/m)` to 1e-8, or a refusal naming the range; none hangs.
 #[test]
 fn random_extreme_diagonal_modes_are_right_or_refused() {
-    let config = ProptestConfig {
-        cases: 64,
-        ..ProptestConfig::default()
-    };
+    let config = seeds::seeded(
+        ProptestConfig {
+            cases: 64,
+            ..ProptestConfig::default()
+        },
+        "random_extreme_diagonal_modes_are_right_or_refused",
+    );
     proptest!(config, |(em in prop::array::uniform2(-300i32..300), ek in prop::array::uniform2(-300i32..300),
                         mm in prop::array::uniform2(1.0f64..2.0), kk in prop::array::uniform2(1.0f64..2.0))| {
         let m = [mm[0] * 10f64.powi(em[0]), mm[1] * 10f64.powi(em[1])];
@@ -572,10 +589,13 @@ fn a_steep_profile_shaped_keeps_its_start_and_end_values() -> Result<(), Error> 
 /// last (to the rounding of Σ Aᵢ).
 #[test]
 fn random_steep_profiles_shaped_keep_their_end_values() {
-    let config = ProptestConfig {
-        cases: 256,
-        ..ProptestConfig::default()
-    };
+    let config = seeds::seeded(
+        ProptestConfig {
+            cases: 256,
+            ..ProptestConfig::default()
+        },
+        "random_steep_profiles_shaped_keep_their_end_values",
+    );
     proptest!(config, |(n in 1usize..6, gaps in prop::collection::vec(-18i32..2, 6),
                         ys in prop::collection::vec(-1e3f64..1e3, 6), t0 in -10.0f64..10.0,
                         w in 0.1f64..100.0, zeta in 0.0f64..0.5, kind in 0usize..3)| {

@@ -757,8 +757,10 @@ fn integrate_along<const N: usize>(
         }
         Ok(())
     };
-    let overflow = |values: &[f64], a: f64| -> Result<(), Error> {
-        match values.iter().position(|v| !v.is_finite()) {
+    // The running sum plus a step's (or a part step's) integral, checked before it is kept:
+    // each value may be finite while their sum overflows.
+    let overflow = |acc: &[f64], add: &[f64], a: f64| -> Result<(), Error> {
+        match acc.iter().zip(add).position(|(x, y)| !(x + y).is_finite()) {
             Some(j) => Err(Error::NonFinite {
                 t: sigma * a,
                 quantity: format!(
@@ -775,14 +777,12 @@ fn integrate_along<const N: usize>(
     let n = sol.t.len();
     let mut result = Ok(());
     let mut cut = None;
+    // Allocated once for the run, not per step (tests/integrate_alloc.rs counts).
+    let mut whole = vec![0.0; k];
     'steps: for (m, seg) in sol.segments.iter().enumerate() {
         let a = seg.t0;
         let b = (seg.t0 + seg.h).min(s_end);
-        let mut whole = vec![0.0; k];
-        let step = quad(seg, a, b, &mut whole).and_then(|()| {
-            let sum: Vec<f64> = acc.iter().zip(&whole).map(|(x, y)| x + y).collect();
-            overflow(&sum, a)
-        });
+        let step = quad(seg, a, b, &mut whole).and_then(|()| overflow(&acc, &whole, a));
         if let Err(e) = step {
             (result, cut) = (Err(e), Some((m, a)));
             break;
@@ -790,12 +790,10 @@ fn integrate_along<const N: usize>(
         let rows = out.len();
         let mut jj = j;
         while jj < n && sigma * sol.t[jj] <= b {
-            let row = quad(seg, a, (sigma * sol.t[jj]).max(a), &mut part).and_then(|()| {
-                let sum: Vec<f64> = acc.iter().zip(&part).map(|(x, y)| x + y).collect();
-                overflow(&sum, a).map(|()| sum)
-            });
+            let row = quad(seg, a, (sigma * sol.t[jj]).max(a), &mut part)
+                .and_then(|()| overflow(&acc, &part, a));
             match row {
-                Ok(sum) => out.extend(sum),
+                Ok(()) => out.extend(acc.iter().zip(&part).map(|(x, y)| x + y)),
                 Err(e) => {
                     out.truncate(rows);
                     (result, cut) = (Err(e), Some((m, a)));

@@ -648,6 +648,32 @@ impl<const N: usize> Linearization<N> {
                 });
             }
         }
+        // The other end of the range: a column of K or C that is not zero but whose M⁻¹-image
+        // underflowed (to a subnormal, or to 0) has lost the root it carries (M = diag(1,
+        // 1e236), K = diag(1e-63, 1e-88) gave every root as 0 inside `Ok`).
+        for (product, original, name) in
+            [(&mk, &self.stiffness, "M⁻¹K"), (&mc, &self.damping, "M⁻¹C")]
+        {
+            for j in 0..N {
+                let column = product.column(j);
+                let subnormal = column
+                    .iter()
+                    .any(|v| *v != 0.0 && v.abs() < f64::MIN_POSITIVE);
+                let vanished = original.column(j).amax() > 0.0 && column.amax() == 0.0;
+                if subnormal || vanished {
+                    return Err(Error::OutOfRange {
+                        quantity: format!("column {j} of {name} in the state matrix"),
+                        value: column.amax(),
+                        valid: format!(
+                            "entries within f64's normal range (> {:e}): M's largest scale \
+                             against K's or C's smallest underflows (M ≈ {:e} at most)",
+                            f64::MIN_POSITIVE,
+                            m.amax()
+                        ),
+                    });
+                }
+            }
+        }
         let mut a = DMatrix::zeros(2 * N, 2 * N);
         for i in 0..N {
             a[(i, N + i)] = 1.0;
