@@ -331,7 +331,7 @@ where
 /// (with `λ` solved at each state), and
 /// [`project_state`](Lagrangian::project_state) puts each accepted step back on the manifold.
 ///
-/// Hand it to any [`Solver`](crate::integrate::Solver): `simulate`, `solve_lagrangian`,
+/// Hand it to any [`Solver`]: `simulate`, `solve_lagrangian`,
 /// [`Rodas4`](crate::integrate::Rodas4) with its exact Jacobian (the constraint forces are
 /// differentiated with the rest). Start from a consistent state ([`consistent_state`]).
 ///

@@ -503,7 +503,7 @@ fn random_extreme_diagonal_modes_are_right_or_refused() {
             }
             Err(e) => prop_assert!(e.to_string().contains("range"), "undamped {m:?} {k:?}: {e}"),
         }
-        let l2 = lin.clone();
+        let l2 = lin;
         let answer = within_20_s(move || l2.damped_modes());
         if let Err(e) = check_damped_answer(m, k, answer) {
             prop_assert!(false, "damped {}", e);

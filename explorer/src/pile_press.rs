@@ -5,7 +5,7 @@
 use crate::limits::{thin, Limits};
 use crate::response::{error_json, Outcome};
 use lagrangian::integrate::{Options, Rodas4};
-use lagrangian::models::pile_press::comparison::comparison_rows;
+use lagrangian::models::pile_press::comparison::{comparison_rows, CurveFigures};
 use lagrangian::models::pile_press::{
     AutoSolver, CommandShapers, PilePress, PilePressParams, PilePressRun, Scenario, Summary,
     RODAS4_SETTINGS,
@@ -311,19 +311,25 @@ fn success(
     points: usize,
     started: std::time::Instant,
 ) -> Value {
-    let comparison: Vec<Value> = comparison_rows(summary)
-        .iter()
-        .map(|r| {
-            json!({
-                "quantity": r.quantity,
-                "unit": r.unit,
-                "paper": r.paper,
-                "model": r.model,
-                "difference": r.difference_text(),
-                "reason": r.reason,
+    // The rows that read figures off the curves need the run itself; if those cannot be read
+    // (a run too short for the paper's windows), the table is left out rather than guessed.
+    let comparison: Vec<Value> = match CurveFigures::from_run(model, run) {
+        Ok(curves) => comparison_rows(summary, &curves)
+            .iter()
+            .map(|r| {
+                json!({
+                    "quantity": r.quantity,
+                    "unit": r.unit,
+                    "paper": r.paper,
+                    "model": r.model,
+                    "difference": r.difference_text(),
+                    "basis": r.basis.label(),
+                    "reason": r.reason,
+                })
             })
-        })
-        .collect();
+            .collect(),
+        Err(_) => Vec::new(),
+    };
     let mut body = trajectory(model, run, points);
     let extra = json!({
         "ok": true,

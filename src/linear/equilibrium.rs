@@ -399,7 +399,8 @@ fn resolved<L: Lagrangian<N> + ?Sized, const N: usize>(
             let predicted = -stiffness[(r, i)] * u;
             let change = f[r] - force[r];
             let slack = 0.5 * predicted.abs() + 2.0 * (force[r].abs() + f[r].abs());
-            if !((change - predicted).abs() <= slack) {
+            let off = (change - predicted).abs();
+            if off.is_nan() || off > slack {
                 return false;
             }
             floor[r] += predicted.abs();
