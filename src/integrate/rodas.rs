@@ -904,10 +904,11 @@ impl Rodas4 {
                         let floor = (t.abs() * UROUND).max(f64::MIN_POSITIVE);
                         if t + 1.0001 * h >= target {
                             (target - t, target, true)
-                        } else if !h.is_nan() && 0.1 * h <= floor && target - t <= 20.0 * floor {
-                            // What is left to the target is itself within two of the smallest
+                        } else if !h.is_nan() && 0.1 * h <= floor && target - t <= 100.0 * floor {
+                            // What is left to the target is itself within ten of the smallest
                             // steps t can resolve (a restart a few ulp before t_end, t = 1e12):
-                            // the one step there is, straight to it, rather than an underflow.
+                            // a step straight to it, rather than an underflow (its error test
+                            // still judges it).
                             (target - t, target, true)
                         } else if h.is_nan() || 0.1 * h <= floor {
                             return Err(pending.unwrap_or(Error::StepSizeUnderflow { t, h }));

@@ -511,6 +511,23 @@ impl<const N: usize> Linearization<N> {
             &s,
             "L⁻¹KL⁻ᵀ (K and M scaled to 1: their dynamic range exceeds f64's range)",
         )?;
+        // nalgebra's symmetric QR scales by the largest entry: an entry more than ~1e-292 below
+        // it would lose digits there (M = diag(1e155, 1), K = diag(1, 1e162) gave the lower ω
+        // off by 1.2e-7), so such a spread of ω² is refused.
+        let top = s.amax();
+        if let Some(v) = s
+            .iter()
+            .find(|v| **v != 0.0 && v.abs() < top * f64::MIN_POSITIVE / f64::EPSILON)
+        {
+            return Err(Error::OutOfRange {
+                quantity: "an entry of L⁻¹KL⁻ᵀ (the spread of the undamped ω²)".into(),
+                value: *v,
+                valid: format!(
+                    "entries within a dynamic range of ~1e292 of the largest ({top:e}): the \
+                     eigenvalue iteration, scaled to it, would resolve this one only in part"
+                ),
+            });
+        }
         let s = DMatrix::from_iterator(N, N, symmetric_part(&s).iter().copied());
         let eig = SymmetricEigen::try_new(s, f64::EPSILON, 1000 * N.max(1)).ok_or_else(|| {
             Error::NotConverged {
