@@ -54,7 +54,7 @@
 //! // The rod tension at rest is m g cos θ; λ·(x, y)/l is the force on the mass, −T along the rod.
 //! let tension = a.lambda[0] * 1.5;
 //! assert!((tension - 2.0 * 9.81 * th.cos()).abs() < 1e-12);
-//! # let _ = Constrained::new(&p);
+//! # let _: Constrained<'_, Pendulum, 1> = Constrained::new(&p);
 //! # Ok::<(), lagrangian::Error>(())
 //! ```
 //!
