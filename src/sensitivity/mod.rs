@@ -449,7 +449,9 @@ pub fn jacobians<M: Parametric<N, P> + ?Sized, const N: usize, const P: usize, c
 /// `Q` of a model's `P` parameters, the others held at the model's values: a smaller `p` for
 /// the sensitivities of a run (each parameter adds two columns to its state).
 ///
-/// ```
+/// The example runs the pile press, so it needs the feature `models` (on by default).
+#[cfg_attr(feature = "models", doc = "```")]
+#[cfg_attr(not(feature = "models"), doc = "```ignore")]
 /// use lagrangian::models::pile_press::{PilePress, PilePressParams, Scenario};
 /// use lagrangian::sensitivity::{Parametric, Subset};
 /// let press = PilePress::new(PilePressParams::zyj860b(), Scenario::paper())?;
