@@ -496,7 +496,7 @@ fn redundant_constraints_are_refused_naming_the_constraint_and_time() {
 }
 
 #[test]
-fn a_dead_point_is_refused_and_a_run_into_it_names_the_constraint() {
+fn a_dead_point_is_refused_by_accelerations_and_consistent_state() {
     // r = l: at θ = π/2 the crank pin is straight above the slider at x = 0 and Φ_q = 0.
     let sc = SliderCrank {
         r: 0.2,
