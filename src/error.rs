@@ -157,6 +157,20 @@ pub enum Error {
         /// Why, and what to do.
         reason: String,
     },
+    /// A least-squares identification ([`identification`](crate::identification)) whose targets
+    /// cannot determine the unknowns: fewer targets than unknowns, or a combination of the
+    /// unknowns that moves no target (a singular value of the scaled sensitivity matrix below
+    /// the fit's threshold).
+    IllPosedFit {
+        /// The undetermined combination, as weights on the unknowns in units of their scales
+        /// (e.g. `+0.7071·a − 0.7071·b`).
+        combination: String,
+        /// Its singular value over the largest (0 when the targets are fewer than the
+        /// unknowns).
+        singular_value_ratio: f64,
+        /// Why, and what to do (more targets, or hold one of the combination's unknowns).
+        reason: String,
+    },
 }
 
 impl Error {
@@ -348,6 +362,16 @@ impl fmt::Display for Error {
                 f,
                 "singular constraint Jacobian Φ_q at t = {}, constraint {constraint}: {reason}",
                 Short(*t)
+            ),
+            Error::IllPosedFit {
+                combination,
+                singular_value_ratio,
+                reason,
+            } => write!(
+                f,
+                "ill-posed fit: the targets do not determine the combination {combination} \
+                 (singular value ratio {}): {reason}",
+                Short(*singular_value_ratio)
             ),
         }
     }

@@ -137,6 +137,9 @@ pub mod constraints;
 mod dynamics;
 mod error;
 pub mod functions;
+#[cfg(feature = "identify")]
+#[cfg_attr(docsrs, doc(cfg(feature = "identify")))]
+pub mod identification;
 pub mod integrate;
 mod jet;
 pub mod kinematics;

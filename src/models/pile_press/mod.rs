@@ -44,6 +44,7 @@ pub mod comparison;
 #[cfg(feature = "io")]
 #[cfg_attr(docsrs, doc(cfg(feature = "io")))]
 pub mod config;
+mod drive_parameters;
 mod footsteps;
 mod parameters;
 mod params;
@@ -52,6 +53,7 @@ mod run;
 mod scenario;
 mod shaped;
 
+pub use drive_parameters::{DriveParameters, DRIVE_PARAMETERS, DRIVE_PARAMETER_NAMES};
 pub use footsteps::{
     fit_footsteps_to_table1, footstep_forces, footstep_forces_dynamic, FootstepFit, FootstepLoads,
     SectorRange, TABLE1_PAPER, TABLE4_MEASURED,
