@@ -98,6 +98,8 @@
 //! | the static equilibrium, the linearisation (M, C, K), modes, receptances | [`linear`] |
 //! | peaks, means, dynamic coefficients of sampled results | [`analysis`] |
 //! | shape a command to cancel a mode's vibration (ZV, ZVD, EI) | [`shaping`] |
+//! | derivatives with respect to parameters, of the equations and of whole runs | [`sensitivity`] |
+//! | fit unknown parameters to measured or reported values, with intervals and held-out checks | `identification` (feature `identify`) |
 //! | functions with exact derivatives where num-dual's are NaN | [`functions`] |
 //! | the papers' machines, and drive, brake and friction laws | [`models`] (the machines: feature `models`) |
 //! | write a CSV of a solution, with named columns and units; run metadata | `output` (feature `io`) |

@@ -660,3 +660,103 @@ fn drive_parameter_derivatives_match_central_differences_of_the_rebuilt_model() 
     );
     Ok(())
 }
+
+/// The elastic rope-fall force `S₁Δl·c/a` of the comparison tables (no drive value enters it).
+struct RopeFallForce {
+    s1: f64,
+    c: f64,
+    r: f64,
+    m4g: f64,
+    falls: f64,
+}
+impl Output<6, 1> for RopeFallForce {
+    fn value<D: DualScalar>(
+        &self,
+        _p: &SVector<D, 1>,
+        _t: D,
+        q: &SVector<D, 6>,
+        _qd: &SVector<D, 6>,
+    ) -> D {
+        ((q[0] * self.r - q[1]) * self.c + self.m4g / (self.c * self.s1))
+            * (self.s1 * self.c / self.falls)
+    }
+}
+
+impl Experiment
+    for RunExperiment<
+        '_,
+        lagrangian::models::pile_press::DriveParameters<'_>,
+        RopeFallForce,
+        6,
+        5,
+        1,
+    >
+{
+    fn predict(&mut self, theta: &[f64], with_jacobian: bool) -> Result<Prediction, Error> {
+        self.runs += 1;
+        if with_jacobian {
+            self.with_sensitivities::<4>(theta)
+        } else {
+            self.values_only(theta)
+        }
+    }
+}
+
+/// The hoist relief torque identified from Table 2's F_max at the start (the fit of
+/// `examples/calibrate.rs`, replacing the bisection on k_start), checked by the model's own
+/// pipeline: the model rebuilt with the fitted value, run by `simulate`, summarised as the
+/// comparison table is (sampled output, `rope_coefficients`).
+#[test]
+fn the_identified_hoist_relief_torque_reproduces_table_2_through_the_models_own_summary() -> Res {
+    use lagrangian::models::pile_press::DriveParameters;
+    let m = PilePress::new(PilePressParams::zyj860b(), Scenario::paper())?;
+    let d = DriveParameters::new(&m)?;
+    let p = m.params();
+    let t_end = 10.0;
+    let mut e = RunExperiment {
+        subset: Subset::<_, 5, 1>::new(&d, [0])?,
+        output: RopeFallForce {
+            s1: p.s1,
+            c: p.hook_factor(),
+            r: p.r,
+            m4g: p.m4 * p.g,
+            falls: p.falls,
+        },
+        times: Vec::new(),
+        x0: m.static_equilibrium(),
+        stops: m.stop_times().into_iter().filter(|t| *t < t_end).collect(),
+        t_end,
+        rtol: 1e-10,
+        runs: 0,
+    };
+    let f_max = 9354.8;
+    let targets = [Target::new(
+        "Table 2: F_max, start [N]",
+        f_max,
+        0.01 * f_max,
+    )?];
+    let name = DRIVE_PARAMETER_NAMES[0];
+    let unknowns = [Unknown::new(
+        name,
+        120.0,
+        (1.05 * p.holding_torque(), 2000.0),
+    )?];
+    let fit = identify(&mut e, &unknowns, &targets, &FitOptions::default())?;
+    let torque = fit.unknowns[0].value;
+    let mut rebuilt = p.clone();
+    rebuilt.hoist_relief_torque = torque;
+    let own = PilePress::new(rebuilt, Scenario::paper())?;
+    let run = own.simulate().map_err(|f| f.error)?;
+    let k = run.rope_coefficients(&own)?[0];
+    println!(
+        "hoist relief torque identified: {torque:.4} ± {:.2} N·m ({} runs); the model's own \
+         summary: F_max {:.3} N (Table 2: 9354.8), k {:.4} (1.19), F_mean {:.2} N (held out, \
+         7848); the bisection on k gave 163.8 N·m",
+        fit.unknowns[0].standard_error, e.runs, k.max, k.k, k.mean
+    );
+    // The summary samples the run at its output step, the fit's maximum is the dense one's:
+    // the two agree to the sampling (the peak's curvature over half a step).
+    assert!((k.max - f_max).abs() <= 0.5, "{}", k.max);
+    assert!((torque - 163.8).abs() <= 0.5, "{torque}");
+    Ok(())
+}

@@ -1,0 +1,440 @@
+//! The pile press's hand calibrations redone as identifications (issue 26, items 3–5): each fit
+//! takes the unknowns the paper does not give, fits them to some of the paper's reported values
+//! on the exact sensitivities, and predicts others it did not use (held out).
+//!
+//! ```text
+//! cargo run --release --example calibrate                # all three fits, a few minutes
+//! cargo run --release --example calibrate -- --only start
+//! ```
+//!
+//! Writes `target/calibrate/summary.json` (key `identification`: each fit's unknowns,
+//! residuals, covariance, combinations and held-out predictions) and prints Markdown tables
+//! as docs/models/pile-press.md quotes them.
+//!
+//! The fits:
+//!
+//! 1. **start**: the hoist relief torque to Table 2's F_max at the start (9354.8 N); held out:
+//!    Table 2's F_mean at the start (7848 N). Replaces the bisection on k_start.
+//! 2. **slew**: the slewing motor's droop and relief torque to the slewing motor's peak speed
+//!    (57.3 rad/s, Fig. 13) and its mean over the slew (51 rad/s); held out: the slewing
+//!    mechanism's peak q̇₆ (57.3/i₂ rad/s, Fig. 15). Replaces the grid search (the lever ramp
+//!    0.12 s and the set-point 51.2 rad/s held).
+//! 3. **brake**: the slewing brake's torque and slip speed to Table 3's Δ after the brake
+//!    (258 N) and Table 2's k there (1.03): first the identifiability of the pair, then the
+//!    torque alone to Δ.
+//!
+//! Uncertainty of a reported value: 1 % of it, the agreement this project's comparison tables
+//! ask of a reproduction; each interval is then the range of the unknown that keeps its fitted
+//! rows within that agreement (a choice, stated in docs/sensitivities.md).
+
+use clap::Parser;
+use lagrangian::identification::{
+    identifiability, identify, predict, Experiment, FitOptions, HeldOutPrediction, Identification,
+    Prediction, Target, Unknown,
+};
+use lagrangian::integrate::{Dopri5, Options, Problem, Solver};
+use lagrangian::models::pile_press::{
+    DriveParameters, PilePress, PilePressParams, Scenario, DRIVE_PARAMETERS,
+};
+use lagrangian::sensitivity::run::{window_maximum, window_mean, Output, Sensitivities};
+use lagrangian::sensitivity::{Parametric, Subset};
+use lagrangian::{DualScalar, Error};
+use nalgebra::{DMatrix, DVector, SVector};
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(about = "Fit the pile press's unknown drive values to the paper (issue 26)")]
+struct Cli {
+    /// Run one fit only: start, slew or brake.
+    #[arg(long)]
+    only: Option<String>,
+    /// Output directory.
+    #[arg(long, default_value = "target/calibrate")]
+    out: std::path::PathBuf,
+}
+
+/// A quantity of the run, generic over the scalar (no drive parameter enters it).
+#[derive(Clone, Copy)]
+enum Quantity {
+    /// The elastic rope-fall force `S₁Δl·c/a` of the comparison tables [N].
+    RopeFallForce {
+        s1: f64,
+        c: f64,
+        r: f64,
+        m4g: f64,
+        falls: f64,
+    },
+    /// `q̇₅` [rad/s].
+    SlewMotorSpeed,
+    /// `q̇₆` [rad/s].
+    SlewSpeed,
+}
+
+impl<const Q: usize> Output<6, Q> for Quantity {
+    fn value<D: DualScalar>(
+        &self,
+        _p: &SVector<D, Q>,
+        _t: D,
+        q: &SVector<D, 6>,
+        qd: &SVector<D, 6>,
+    ) -> D {
+        match *self {
+            Quantity::RopeFallForce {
+                s1,
+                c,
+                r,
+                m4g,
+                falls,
+            } => ((q[0] * r - q[1]) * c + m4g / (c * s1)) * (s1 * c / falls),
+            Quantity::SlewMotorSpeed => qd[4],
+            Quantity::SlewSpeed => qd[5],
+        }
+    }
+}
+
+/// A window statistic of a quantity.
+#[derive(Clone, Copy)]
+enum Statistic {
+    Max(Quantity, (f64, f64)),
+    Mean(Quantity, (f64, f64)),
+    /// `max − mean` over the window.
+    Excess(Quantity, (f64, f64)),
+    /// `max / mean` over the window.
+    Coefficient(Quantity, (f64, f64)),
+}
+
+/// A fit's experiment: a sensitivity run of the drive parameters `idx` to `t_end`, and the
+/// statistics of each target.
+struct DriveExperiment<'a, const Q: usize> {
+    model: &'a PilePress,
+    subset: Subset<'a, DriveParameters<'a>, DRIVE_PARAMETERS, Q>,
+    stats: Vec<Statistic>,
+    t_end: f64,
+    stops: Vec<f64>,
+    runs: usize,
+}
+
+/// Grid spacing for locating maxima: 2.5 ms, below a sixth of the rope mode's period (64 ms).
+const GRID_STEP: f64 = 2.5e-3;
+
+impl<const Q: usize> DriveExperiment<'_, Q> {
+    fn run<const C: usize>(&mut self, theta: &[f64]) -> Result<Prediction, Error> {
+        self.runs += 1;
+        let p = SVector::<f64, Q>::from_column_slice(theta);
+        let sys = Sensitivities::<_, 6, Q, C>::with_parameters(&self.subset, p)?;
+        let (q0, qd0) = self.model.static_equilibrium();
+        let problem = Problem::new(0.0, sys.state(&q0, &qd0), self.t_end)?
+            .with_stop_times(&self.stops)?
+            .dense_output(true);
+        let opts = Options::default()
+            .rtol(1e-9)
+            .atol(1e-11)
+            .max_steps(50_000_000);
+        let sol = Dopri5::new(opts)?.solve(&sys, &problem)?;
+        let m = self.stats.len();
+        let mut values = DVector::zeros(m);
+        let mut jac = DMatrix::zeros(m, Q);
+        for (i, st) in self.stats.iter().enumerate() {
+            let grid = |w: (f64, f64)| (((w.1 - w.0) / GRID_STEP).ceil() as usize).max(8);
+            let half = |w: (f64, f64)| 2 * grid(w);
+            let (y, dy): (f64, SVector<f64, Q>) = match *st {
+                Statistic::Max(y, w) => {
+                    let mx = window_maximum(&sys, &y, &sol, w, grid(w))?;
+                    (mx.value, mx.sensitivity)
+                }
+                Statistic::Mean(y, w) => window_mean(&sys, &y, &sol, w, half(w))?,
+                Statistic::Excess(y, w) => {
+                    let mx = window_maximum(&sys, &y, &sol, w, grid(w))?;
+                    let (mean, dmean) = window_mean(&sys, &y, &sol, w, half(w))?;
+                    (mx.value - mean, mx.sensitivity - dmean)
+                }
+                Statistic::Coefficient(y, w) => {
+                    let mx = window_maximum(&sys, &y, &sol, w, grid(w))?;
+                    let (mean, dmean) = window_mean(&sys, &y, &sol, w, half(w))?;
+                    (
+                        mx.value / mean,
+                        (mx.sensitivity * mean - dmean * mx.value) / (mean * mean),
+                    )
+                }
+            };
+            values[i] = y;
+            jac.row_mut(i).copy_from(&dy.transpose());
+        }
+        Ok(Prediction {
+            values,
+            jacobian: Some(jac),
+        })
+    }
+}
+
+impl Experiment for DriveExperiment<'_, 1> {
+    fn predict(&mut self, theta: &[f64], _with_jacobian: bool) -> Result<Prediction, Error> {
+        self.run::<4>(theta)
+    }
+}
+
+impl Experiment for DriveExperiment<'_, 2> {
+    fn predict(&mut self, theta: &[f64], _with_jacobian: bool) -> Result<Prediction, Error> {
+        self.run::<6>(theta)
+    }
+}
+
+/// One fit's record in summary.json.
+#[derive(serde::Serialize)]
+struct FitRecord {
+    name: String,
+    replaces: String,
+    fitted_to: Vec<Target>,
+    result: Result<Identification, String>,
+    held_out: Vec<HeldOutPrediction>,
+    runs: usize,
+    seconds: f64,
+}
+
+fn target(name: &str, value: f64) -> Result<Target, Error> {
+    Target::new(name, value, 0.01 * value.abs())
+}
+
+fn markdown(r: &FitRecord) -> String {
+    let mut s = format!("#### Fit `{}` (replaces {})\n\n", r.name, r.replaces);
+    match &r.result {
+        Err(e) => s += &format!("Refused: {e}\n\n"),
+        Ok(fit) => {
+            s += "| unknown | start | fitted | standard error | 95 % interval | on a bound |\n|---|---|---|---|---|---|\n";
+            for u in &fit.unknowns {
+                s += &format!(
+                    "| {} | {:.4} | {:.4} | {:.3e} | [{:.4}, {:.4}] | {} |\n",
+                    u.name,
+                    u.initial,
+                    u.value,
+                    u.standard_error,
+                    u.interval_95.0,
+                    u.interval_95.1,
+                    if u.at_bound { "yes" } else { "no" }
+                );
+            }
+            s += "\n| row | basis | paper | model | (model − paper)/σ |\n|---|---|---|---|---|\n";
+            for res in &fit.residuals {
+                s += &format!(
+                    "| {} | fitted to this row | {} | {:.4} | {:+.3} |\n",
+                    res.name, res.target, res.predicted, res.normalized
+                );
+            }
+            for h in &r.held_out {
+                s += &format!(
+                    "| {} | held out | {} | {:.4} ± {:.2e} | {:+.3} |\n",
+                    h.name, h.reported, h.predicted, h.predicted_standard_error, h.z
+                );
+            }
+            s += &format!(
+                "\nχ² = {:.3e} for {} degrees of freedom; {} ({} iterations, {} runs, {:.0} s). \
+                 Combinations (singular value: weights on the unknowns in units of their scales): {}\n\n",
+                fit.chi_square,
+                fit.degrees_of_freedom,
+                fit.termination,
+                fit.iterations,
+                r.runs,
+                r.seconds,
+                fit.combinations
+                    .iter()
+                    .map(|c| format!("{:.3e}: {c}", c.singular_value))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            );
+        }
+    }
+    s
+}
+
+#[allow(clippy::too_many_arguments)]
+fn fit<const Q: usize>(
+    name: &str,
+    replaces: &str,
+    drives: &DriveParameters<'_>,
+    idx: [usize; Q],
+    unknowns: &[Unknown],
+    fitted: Vec<(Statistic, Target)>,
+    held: Vec<(Statistic, Target)>,
+    t_end: f64,
+) -> Result<FitRecord, Error>
+where
+    for<'a> DriveExperiment<'a, Q>: Experiment,
+{
+    let start = Instant::now();
+    let m = drives.model();
+    let stops: Vec<f64> = m.stop_times().into_iter().filter(|t| *t < t_end).collect();
+    let mut e = DriveExperiment {
+        model: m,
+        subset: Subset::new(drives, idx)?,
+        stats: fitted.iter().map(|(s, _)| *s).collect(),
+        t_end,
+        stops: stops.clone(),
+        runs: 0,
+    };
+    let targets: Vec<Target> = fitted.iter().map(|(_, t)| t.clone()).collect();
+    let result = identify(&mut e, unknowns, &targets, &FitOptions::default());
+    let mut runs = e.runs;
+    let (result, held_out) = match result {
+        Ok(fit) => {
+            let mut h = DriveExperiment {
+                model: m,
+                subset: Subset::new(drives, idx)?,
+                stats: held.iter().map(|(s, _)| *s).collect(),
+                t_end,
+                stops,
+                runs: 0,
+            };
+            let held_targets: Vec<Target> = held.iter().map(|(_, t)| t.clone()).collect();
+            let out = if held_targets.is_empty() {
+                Vec::new()
+            } else {
+                predict(&mut h, &fit, &held_targets)?
+            };
+            runs += h.runs;
+            (Ok(fit), out)
+        }
+        Err(err @ Error::IllPosedFit { .. }) => {
+            let combos = identifiability(&mut e, unknowns, &targets)?;
+            runs = e.runs;
+            let s: Vec<String> = combos
+                .iter()
+                .map(|c| format!("{:.3e}: {c}", c.singular_value))
+                .collect();
+            (
+                Err(format!("{err} [singular values: {}]", s.join("; "))),
+                Vec::new(),
+            )
+        }
+        Err(err) => return Err(err),
+    };
+    Ok(FitRecord {
+        name: name.into(),
+        replaces: replaces.into(),
+        fitted_to: targets,
+        result,
+        held_out,
+        runs,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let cli = Cli::parse();
+    let m = PilePress::new(PilePressParams::zyj860b(), Scenario::paper())?;
+    let drives = DriveParameters::new(&m)?;
+    let names = drives.parameter_names();
+    let p = m.params();
+    let rope = Quantity::RopeFallForce {
+        s1: p.s1,
+        c: p.hook_factor(),
+        r: p.r,
+        m4g: p.m4 * p.g,
+        falls: p.falls,
+    };
+    let sc = m.scenario();
+    let run = |n: &str| cli.only.as_deref().is_none_or(|o| o == n);
+    let mut records = Vec::new();
+    if run("start") {
+        let holding = p.holding_torque();
+        let w = (0.0, 10.0);
+        records.push(fit::<1>(
+            "start",
+            "the bisection of the hoist relief torque on k_start (163.8 N·m)",
+            &drives,
+            [0],
+            &[Unknown::new(names[0], 120.0, (1.05 * holding, 2000.0))?],
+            vec![(
+                Statistic::Max(rope, w),
+                target("Table 2: F_max, start (0–10 s) [N]", 9354.8)?,
+            )],
+            vec![(
+                Statistic::Mean(rope, w),
+                target("Table 2: F_mean, start [N]", 7848.0)?,
+            )],
+            10.0,
+        )?);
+    }
+    if run("slew") {
+        let w = (sc.slew_start, sc.slew_stop);
+        records.push(fit::<2>(
+            "slew",
+            "the grid search of the slewing droop and relief torque (9 N·m·s/rad, 300 N·m)",
+            &drives,
+            [1, 2],
+            &[
+                Unknown::new(names[1], 5.0, (0.5, 100.0))?,
+                Unknown::new(names[2], 200.0, (20.0, 2000.0))?,
+            ],
+            vec![
+                (
+                    Statistic::Max(Quantity::SlewMotorSpeed, (0.0, 2.0)),
+                    target("slewing motor peak speed (Fig. 13) [rad/s]", 57.3)?,
+                ),
+                (
+                    Statistic::Mean(Quantity::SlewMotorSpeed, w),
+                    target("slewing motor mean speed (Fig. 13) [rad/s]", 51.0)?,
+                ),
+            ],
+            vec![(
+                Statistic::Max(Quantity::SlewSpeed, (0.0, 2.0)),
+                target(
+                    "slewing mechanism peak speed 57.3/i₂ (Fig. 15) [rad/s]",
+                    57.3 / p.i2,
+                )?,
+            )],
+            sc.slew_stop,
+        )?);
+    }
+    if run("brake") {
+        let w = (
+            sc.slew_stop,
+            (m.slew_brake_engage_time() + 10.0).min(sc.t_end),
+        );
+        let brake_rows = || -> Result<Vec<(Statistic, Target)>, Error> {
+            Ok(vec![
+                (
+                    Statistic::Excess(rope, w),
+                    target("Table 3: Δ, slewing braked [N]", 258.0)?,
+                ),
+                (
+                    Statistic::Coefficient(rope, w),
+                    target("Table 2: k, slewing braked", 1.03)?,
+                ),
+            ])
+        };
+        records.push(fit::<2>(
+            "brake pair",
+            "the chosen slewing brake (400 N·m, 0.5 rad/s)",
+            &drives,
+            [3, 4],
+            &[
+                Unknown::new(names[3], 400.0, (300.0, 5000.0))?,
+                Unknown::new(names[4], 0.5, (0.05, 5.0))?,
+            ],
+            brake_rows()?,
+            Vec::new(),
+            w.1,
+        )?);
+        let mut rows = brake_rows()?;
+        let k_row = rows.pop().expect("two rows");
+        records.push(fit::<1>(
+            "brake torque",
+            "the chosen slewing brake torque (400 N·m)",
+            &drives,
+            [3],
+            &[Unknown::new(names[3], 400.0, (300.0, 5000.0))?],
+            rows,
+            vec![k_row],
+            w.1,
+        )?);
+    }
+    std::fs::create_dir_all(&cli.out)?;
+    let json = serde_json::json!({ "identification": records });
+    let path = cli.out.join("summary.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&json)?)?;
+    for r in &records {
+        print!("{}", markdown(r));
+    }
+    println!("Wrote {}", path.display());
+    Ok(())
+}
