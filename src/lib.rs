@@ -135,6 +135,7 @@ pub mod analysis;
 pub mod bodies;
 pub mod constraints;
 mod dynamics;
+pub mod energy;
 mod error;
 pub mod functions;
 pub mod integrate;

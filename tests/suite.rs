@@ -39,6 +39,8 @@ mod constraints_sympy;
 #[cfg(feature = "models")]
 #[path = "drives.rs"]
 mod drives;
+#[path = "energy_books.rs"]
+mod energy_books;
 #[path = "finite_difference.rs"]
 mod finite_difference;
 #[cfg(feature = "models")]

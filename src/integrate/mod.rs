@@ -131,6 +131,8 @@ pub use rodas::{FiniteDifferenceJacobian, OdeJacobian, Rodas4};
 // The hooks of the forward sensitivities (`crate::sensitivity::run`) into Rodas4.
 pub(crate) use rodas::{Derivatives, SecondOrderJacobian, StepJacobian};
 pub use solution::{EventHit, Failure, Restart, Solution, Stats, StopReason};
+// Each step's interpolant, for the energy books' quadrature along a run (`crate::energy`).
+pub(crate) use solution::Segment;
 
 use crate::error::Short;
 use crate::{Dynamics, Error, Lagrangian};
