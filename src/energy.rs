@@ -123,7 +123,18 @@ pub fn powers<L: Lagrangian<N> + ?Sized, const N: usize>(
     q: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) -> Powers {
-    let forces = model.generalized_forces(t, q, qd).dot(qd);
+    powers_by_coordinate(model, t, q, qd).0
+}
+
+/// [`powers`], and the power `Qᵢ q̇ᵢ` of each coordinate's force (which sum to `Q·q̇`).
+fn powers_by_coordinate<L: Lagrangian<N> + ?Sized, const N: usize>(
+    model: &L,
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> (Powers, SVector<f64, N>) {
+    let each = model.generalized_forces(t, q, qd).component_mul(qd);
+    let forces = each.sum();
     let qc: SVector<Dual64, N> = q.map(Dual64::from);
     let qdc: SVector<Dual64, N> = qd.map(Dual64::from);
     let qd_dir = SVector::<Dual64, N>::from_fn(|i, _| Dual64::new(qd[i], qd[i]));
@@ -131,11 +142,12 @@ pub fn powers<L: Lagrangian<N> + ?Sized, const N: usize>(
     let t_only = Dual64::new(t, 1.0);
     let dt_kinetic = model.kinetic_energy(t_only, &qc, &qdc).eps;
     let dt_potential = model.potential_energy(t_only, &qc).eps;
-    Powers {
+    let powers = Powers {
         forces,
         dissipated,
         explicit_time: dt_potential - dt_kinetic,
-    }
+    };
+    (powers, each)
 }
 
 /// The energy jump at one restart of a run ([`Solution::restarts`]).
@@ -180,6 +192,10 @@ pub struct EnergyBooks {
     pub jumps: Vec<f64>,
     /// Every restart's jump, in the run's order.
     pub restart_jumps: Vec<EnergyJump>,
+    /// The work of each coordinate's force over the whole run, `∫ Qᵢ q̇ᵢ dt` for `i = 0 … N−1`
+    /// (J): which drive fed energy in and which brake or friction took it out. They sum to the
+    /// last [`work_of_forces`](Self::work_of_forces).
+    pub work_by_coordinate: Vec<f64>,
     /// The energy that moves in the run, against which the residual is measured (J): the
     /// largest of `T`, `|h − h(t0)|`, `|W_Q|`, `W_Φ`, `|W_t|` over the run and `Σ|ΔE|`. The
     /// datum of `U` is arbitrary and does not enter (a crane's `m g z` is not energy that flows).
@@ -230,17 +246,18 @@ const GAUSS: [(f64, f64); 5] = [
 ];
 
 /// The integrals `[W_Q, W_Φ, W_t]` over `[a, b]` of the run's time `s` on one step's
-/// interpolant (`t = σ s`, `dt = σ ds`).
+/// interpolant (`t = σ s`, `dt = σ ds`), and the work of each coordinate's force `∫ Qᵢ q̇ᵢ dt`.
 fn step_integrals<L: Lagrangian<N> + ?Sized, const N: usize>(
     model: &L,
     seg: &Segment<N, 2>,
     a: f64,
     b: f64,
     sigma: f64,
-) -> Result<[f64; 3], Error> {
+) -> Result<([f64; 3], SVector<f64, N>), Error> {
     let mut out = [0.0; 3];
+    let mut by_coordinate = SVector::<f64, N>::zeros();
     if b <= a {
-        return Ok(out);
+        return Ok((out, by_coordinate));
     }
     let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
     for (node, w) in GAUSS {
@@ -248,7 +265,7 @@ fn step_integrals<L: Lagrangian<N> + ?Sized, const N: usize>(
         let x: SMatrix<f64, N, 2> = seg.eval(s);
         let q: SVector<f64, N> = x.fixed_columns::<1>(0).into_owned();
         let qd: SVector<f64, N> = x.fixed_columns::<1>(1).into_owned();
-        let p = powers(model, sigma * s, &q, &qd);
+        let (p, each) = powers_by_coordinate(model, sigma * s, &q, &qd);
         let values = [p.forces, p.dissipated, p.explicit_time];
         if let Some(j) = values.iter().position(|v| !v.is_finite()) {
             return Err(Error::NonFinite {
@@ -267,8 +284,9 @@ fn step_integrals<L: Lagrangian<N> + ?Sized, const N: usize>(
         for (o, v) in out.iter_mut().zip(values) {
             *o += sigma * half * w * v;
         }
+        by_coordinate += each * (sigma * half * w);
     }
-    Ok(out)
+    Ok((out, by_coordinate))
 }
 
 /// Jacobi's energy function and the kinetic energy of a `[q | q̇]` state.
@@ -363,9 +381,11 @@ pub fn energy_balance<L: Lagrangian<N> + ?Sized, const N: usize>(
         explicit_time_work: Vec::with_capacity(n),
         jumps: Vec::with_capacity(n),
         restart_jumps,
+        work_by_coordinate: Vec::new(),
         scale: 0.0,
     };
     let mut acc = [0.0; 3];
+    let mut by_coordinate = SVector::<f64, N>::zeros();
     let mut row = 0;
     // The integrals at every row inside a step, then the step's whole integral. A step ends
     // where the next one starts (a restart starts a new step inside the old one's last
@@ -379,7 +399,7 @@ pub fn energy_balance<L: Lagrangian<N> + ?Sized, const N: usize>(
         while *row < n && sol.run_time(sol.t[*row]) <= upto {
             let part = match seg {
                 Some((seg, a)) => {
-                    step_integrals(model, seg, a, sol.run_time(sol.t[*row]).max(a), sigma)?
+                    step_integrals(model, seg, a, sol.run_time(sol.t[*row]).max(a), sigma)?.0
                 }
                 None => [0.0; 3],
             };
@@ -395,9 +415,11 @@ pub fn energy_balance<L: Lagrangian<N> + ?Sized, const N: usize>(
         let next = sol.segments.get(m + 1).map_or(s_end, |s| s.t0);
         let b = (seg.t0 + seg.h).min(next).min(s_end);
         push_rows(b, Some((seg, a)), &acc, &mut row, &mut books)?;
-        let whole = step_integrals(model, seg, a, b, sigma)?;
+        let (whole, each) = step_integrals(model, seg, a, b, sigma)?;
         acc.iter_mut().zip(whole).for_each(|(x, y)| *x += y);
+        by_coordinate += each;
     }
+    books.work_by_coordinate = by_coordinate.as_slice().to_vec();
     push_rows(f64::INFINITY, None, &acc, &mut row, &mut books)?;
 
     // Energies and the restarts' jumps, row by row.

@@ -388,6 +388,65 @@ mod machines {
             "{:e}",
             books.relative_residual()
         );
+        // Q acts on q₁ (hoist motor + brake), q₅ (slewing motor + brake), q₆ (bearing friction).
+        let w = &books.work_by_coordinate;
+        println!("pile press, work by coordinate [J]: {w:.6?}");
+        let sum: f64 = w.iter().sum();
+        assert!((sum - books.work_of_forces[last]).abs() < 1e-9 * books.scale);
+        assert_eq!((w[1], w[2], w[3]), (0.0, 0.0, 0.0));
+        assert!(w[5] <= 0.0, "friction takes energy out: {}", w[5]);
+
+        // The brakes' work apart, by the integrator's own quadrature of the brake torques
+        // (`with_integrals`, an independent code path): each brake only takes energy out, and
+        // drives plus brakes plus friction make the books' W_Q.
+        let problem = LagrangianProblem::new(0.0, q0, qd0, m.scenario().t_end)
+            .and_then(|p| p.with_stop_times(&m.stop_times()))
+            .unwrap()
+            .with_integrals(|t, _q, qd| {
+                vector![
+                    m.hoist_brake().torque(t, qd[0]) * qd[0],
+                    m.slew_brake().torque(t, qd[4]) * qd[4],
+                    m.hoist_torque(t, qd) * qd[0] + m.slew_torque(t, qd) * qd[4],
+                ]
+            });
+        let solver = Dopri5::new(Options::default().rtol(TOL).atol(TOL).max_step(0.01)).unwrap();
+        let sol = solver.simulate(&m, &problem).unwrap();
+        let [hoist_brake, slew_brake, motors] = [0, 1, 2].map(|k| sol.final_integrals()[k]);
+        println!(
+            "pile press: hoist brake {hoist_brake:.6e} J, slewing brake {slew_brake:.6e} J, \
+             motors {motors:.6e} J, friction {:.6e} J",
+            w[5]
+        );
+        assert!(hoist_brake <= 0.0 && slew_brake < 0.0);
+        let total = hoist_brake + slew_brake + motors + w[5];
+        assert!((total - books.work_of_forces[last]).abs() < 1e-6 * books.scale);
+    }
+
+    #[test]
+    fn the_conservative_pile_press_has_empty_books() {
+        let m = PilePress::conservative(PilePressParams::zyj860b()).unwrap();
+        let (q0, _) = m.static_equilibrium();
+        // Out of equilibrium: the pile swinging 0.05 m off the vertical.
+        let q0 = q0 + vector![0.0, 0.0, 0.05, 0.0, 0.0, 0.0];
+        let books = run(
+            "pile press (conservative)",
+            &m,
+            q0,
+            SVector::zeros(),
+            3.0,
+            &[],
+        );
+        for i in 0..books.len() {
+            assert_eq!(books.work_of_forces[i], 0.0);
+            assert_eq!(books.dissipated[i], 0.0);
+            assert_eq!(books.explicit_time_work[i], 0.0);
+        }
+        assert!(books.scale > 0.0);
+        assert!(
+            books.relative_residual() < TOL,
+            "{:e}",
+            books.relative_residual()
+        );
     }
 
     #[test]
