@@ -130,14 +130,20 @@ fn driven_damped_oscillator_books_match_the_closed_forms() {
         assert_eq!(books.explicit_time_work[i], 0.0);
         assert_eq!(books.jumps[i], 0.0);
     }
-    // The scale is the energy that flows: W_Φ(20 s) ≈ 12 J here.
+    println!(
+        "driven oscillator (Q), Dopri5 tol 1e-10: max |books − closed form| = {worst:.3e} J, \
+         max |residual| = {:.3e} J, scale {:.4} J",
+        books.max_residual(),
+        books.scale
+    );
+    // The scale is the energy that flows: W_Φ(20 s) ≈ 9 J here.
     assert!(books.scale > 5.0, "scale {}", books.scale);
     assert!(
-        worst < 1e-8 * books.scale,
+        worst < 1e-9 * books.scale,
         "books vs closed form: {worst:e}"
     );
     assert!(
-        books.max_residual() < 1e-8 * books.scale,
+        books.max_residual() < 1e-9 * books.scale,
         "residual {:e}",
         books.max_residual()
     );
@@ -161,12 +167,18 @@ fn the_same_forcing_in_the_potential_is_booked_as_explicit_time_work() {
             .max((books.dissipated[i] - wphi).abs())
             .max((books.explicit_time_work[i] - wt).abs());
     }
+    println!(
+        "driven oscillator (U(t)), Dopri5 tol 1e-10: max |books − closed form| = {worst:.3e} J, \
+         max |residual| = {:.3e} J, scale {:.4} J",
+        books.max_residual(),
+        books.scale
+    );
     assert!(
-        worst < 1e-8 * books.scale,
+        worst < 1e-9 * books.scale,
         "books vs closed form: {worst:e}"
     );
     assert!(
-        books.max_residual() < 1e-8 * books.scale,
+        books.max_residual() < 1e-9 * books.scale,
         "residual {:e}",
         books.max_residual()
     );
@@ -263,7 +275,7 @@ fn backward_runs_and_rodas4_keep_the_balance() {
     let back = LagrangianProblem::new(10.0, q0, qd0, 0.0).unwrap();
     let books = books_of(&model, &dopri(1e-10), &back);
     assert!(
-        books.max_residual() < 1e-8 * books.scale,
+        books.max_residual() < 1e-9 * books.scale,
         "backward: {:e}",
         books.max_residual()
     );
@@ -275,10 +287,18 @@ fn backward_runs_and_rodas4_keep_the_balance() {
     let books = books_of(&model, &rodas, &forward);
     let last = books.len() - 1;
     let [wq, wphi, _] = model.closed_forms(books.t[last]);
-    assert!((books.work_of_forces[last] - wq).abs() < 1e-6 * books.scale);
-    assert!((books.dissipated[last] - wphi).abs() < 1e-6 * books.scale);
+    println!(
+        "driven oscillator (Q), Rodas4 tol 1e-8: |W_Q − closed form| = {:.3e} J, |W_Φ − closed \
+         form| = {:.3e} J, max |residual| = {:.3e} J, scale {:.4} J",
+        (books.work_of_forces[last] - wq).abs(),
+        (books.dissipated[last] - wphi).abs(),
+        books.max_residual(),
+        books.scale
+    );
+    assert!((books.work_of_forces[last] - wq).abs() < 1e-7 * books.scale);
+    assert!((books.dissipated[last] - wphi).abs() < 1e-7 * books.scale);
     assert!(
-        books.relative_residual() < 1e-6,
+        books.relative_residual() < 1e-7,
         "Rodas4: {:e}",
         books.relative_residual()
     );
@@ -417,7 +437,7 @@ mod machines {
              motors {motors:.6e} J, friction {:.6e} J",
             w[5]
         );
-        assert!(hoist_brake <= 0.0 && slew_brake < 0.0);
+        assert!(hoist_brake < 0.0 && slew_brake < 0.0);
         let total = hoist_brake + slew_brake + motors + w[5];
         assert!((total - books.work_of_forces[last]).abs() < 1e-6 * books.scale);
     }
