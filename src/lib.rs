@@ -94,6 +94,7 @@
 //! | … by mass-point and rotor positions | [`kinematics`] |
 //! | get `M`, the velocity terms, `q̈`, the energy and the power balance at a state | [`Dynamics`] |
 //! | run it in time, with output times, events (and actions that change the state) and integrals | [`integrate`]: [`Solver::simulate`](integrate::Solver::simulate) with [`Dopri5`](integrate::Dopri5), [`Rodas4`](integrate::Rodas4) (stiff) or [`Rk4`](integrate::Rk4) |
+//! | keep the energy books of a run: the work of `Q`, the dissipation, the work of prescribed motions, the jumps at restarts, and the residual of the balance | [`energy::energy_balance`] |
 //! | integrate any first-order ODE `ẋ = f(t, x)` | [`integrate`]: [`OdeSystem`](integrate::OdeSystem), [`Solver::solve`](integrate::Solver::solve) (lower-level) |
 //! | the static equilibrium, the linearisation (M, C, K), modes, receptances | [`linear`] |
 //! | peaks, means, dynamic coefficients of sampled results | [`analysis`] |
