@@ -92,7 +92,8 @@ pub struct Powers {
 /// The powers of the energy balance of `model` at `(t, q, q̇)`: `Q·q̇` from
 /// [`Lagrangian::generalized_forces`], `q̇·∂Φ/∂q̇` as the derivative of `Φ(t, q, q̇ + ε q̇)` and
 /// `∂T/∂t`, `∂U/∂t` as derivatives in `t` alone, by dual numbers (exact to rounding). No heap
-/// allocation; four evaluations of the model's functions.
+/// allocation; four evaluations of the model's functions. A NaN or infinite value of the model
+/// comes through as it is ([`energy_balance`] refuses it, with its time).
 ///
 /// ```
 /// use lagrangian::energy::powers;
