@@ -15,11 +15,14 @@
 //!
 //! 1. **start**: the hoist relief torque to Table 2's F_max at the start (9354.8 N); held out:
 //!    Table 2's F_mean at the start (7848 N). Replaces the bisection on k_start.
-//! 2. **slew**: the slewing motor's droop and relief torque to the slewing motor's peak speed
+//! 2. **rope**: the rope's stiffness S₁ and damping K (the printed reading) to the pile's peak
+//!    speed (0.279 m/s, Fig. 7) and Table 2's F_max at the start, the hoist relief torque held;
+//!    held out: F_mean at the start and the pile's steady speed (0.162 m/s, Fig. 7).
+//! 3. **slew**: the slewing motor's droop and relief torque to the slewing motor's peak speed
 //!    (57.3 rad/s, Fig. 13) and its mean over the slew (51 rad/s); held out: the slewing
 //!    mechanism's peak q̇₆ (57.3/i₂ rad/s, Fig. 15). Replaces the grid search (the lever ramp
 //!    0.12 s and the set-point 51.2 rad/s held).
-//! 3. **brake**: the slewing brake's torque and slip speed to Table 3's Δ after the brake
+//! 4. **brake**: the slewing brake's torque and slip speed to Table 3's Δ after the brake
 //!    (258 N) and Table 2's k there (1.03): first the identifiability of the pair, then the
 //!    torque alone to Δ.
 //!
@@ -45,7 +48,7 @@ use std::time::Instant;
 #[derive(Parser)]
 #[command(about = "Fit the pile press's unknown drive values to the paper (issue 26)")]
 struct Cli {
-    /// Run one fit only: start, slew or brake.
+    /// Run one fit only: start, rope, slew or brake.
     #[arg(long)]
     only: Option<String>,
     /// Output directory.
@@ -64,6 +67,8 @@ enum Quantity {
         m4g: f64,
         falls: f64,
     },
+    /// `q̇₂`, the pile's speed [m/s].
+    PileSpeed,
     /// `q̇₅` [rad/s].
     SlewMotorSpeed,
     /// `q̇₆` [rad/s].
@@ -86,6 +91,7 @@ impl<const Q: usize> Output<6, Q> for Quantity {
                 m4g,
                 falls,
             } => ((q[0] * r - q[1]) * c + m4g / (c * s1)) * (s1 * c / falls),
+            Quantity::PileSpeed => qd[1],
             Quantity::SlewMotorSpeed => qd[4],
             Quantity::SlewSpeed => qd[5],
         }
@@ -105,19 +111,20 @@ enum Statistic {
 
 /// A fit's experiment: a sensitivity run of the drive parameters `idx` to `t_end`, and the
 /// statistics of each target.
-struct DriveExperiment<'a, const Q: usize> {
+struct DriveExperiment<'a, M, const P: usize, const Q: usize> {
     model: &'a PilePress,
-    subset: Subset<'a, DriveParameters<'a>, DRIVE_PARAMETERS, Q>,
+    subset: Subset<'a, M, P, Q>,
     stats: Vec<Statistic>,
     t_end: f64,
     stops: Vec<f64>,
+    rtol: f64,
     runs: usize,
 }
 
 /// Grid spacing for locating maxima: 2.5 ms, below a sixth of the rope mode's period (64 ms).
 const GRID_STEP: f64 = 2.5e-3;
 
-impl<const Q: usize> DriveExperiment<'_, Q> {
+impl<M: Parametric<6, P>, const P: usize, const Q: usize> DriveExperiment<'_, M, P, Q> {
     fn run<const C: usize>(&mut self, theta: &[f64]) -> Result<Prediction, Error> {
         self.runs += 1;
         let p = SVector::<f64, Q>::from_column_slice(theta);
@@ -127,8 +134,8 @@ impl<const Q: usize> DriveExperiment<'_, Q> {
             .with_stop_times(&self.stops)?
             .dense_output(true);
         let opts = Options::default()
-            .rtol(1e-9)
-            .atol(1e-11)
+            .rtol(self.rtol)
+            .atol(self.rtol * 1e-2)
             .max_steps(50_000_000);
         let sol = Dopri5::new(opts)?.solve(&sys, &problem)?;
         let m = self.stats.len();
@@ -167,13 +174,13 @@ impl<const Q: usize> DriveExperiment<'_, Q> {
     }
 }
 
-impl Experiment for DriveExperiment<'_, 1> {
+impl<M: Parametric<6, P>, const P: usize> Experiment for DriveExperiment<'_, M, P, 1> {
     fn predict(&mut self, theta: &[f64], _with_jacobian: bool) -> Result<Prediction, Error> {
         self.run::<4>(theta)
     }
 }
 
-impl Experiment for DriveExperiment<'_, 2> {
+impl<M: Parametric<6, P>, const P: usize> Experiment for DriveExperiment<'_, M, P, 2> {
     fn predict(&mut self, theta: &[f64], _with_jacobian: bool) -> Result<Prediction, Error> {
         self.run::<6>(theta)
     }
@@ -247,21 +254,21 @@ fn markdown(r: &FitRecord) -> String {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn fit<const Q: usize>(
+fn fit<M: Parametric<6, P>, const P: usize, const Q: usize>(
     name: &str,
     replaces: &str,
-    drives: &DriveParameters<'_>,
+    m: &PilePress,
+    drives: &M,
     idx: [usize; Q],
     unknowns: &[Unknown],
     fitted: Vec<(Statistic, Target)>,
     held: Vec<(Statistic, Target)>,
-    t_end: f64,
+    (t_end, rtol): (f64, f64),
 ) -> Result<FitRecord, Error>
 where
-    for<'a> DriveExperiment<'a, Q>: Experiment,
+    for<'a> DriveExperiment<'a, M, P, Q>: Experiment,
 {
     let start = Instant::now();
-    let m = drives.model();
     let stops: Vec<f64> = m.stop_times().into_iter().filter(|t| *t < t_end).collect();
     let mut e = DriveExperiment {
         model: m,
@@ -269,6 +276,7 @@ where
         stats: fitted.iter().map(|(s, _)| *s).collect(),
         t_end,
         stops: stops.clone(),
+        rtol,
         runs: 0,
     };
     let targets: Vec<Target> = fitted.iter().map(|(_, t)| t.clone()).collect();
@@ -282,6 +290,7 @@ where
                 stats: held.iter().map(|(s, _)| *s).collect(),
                 t_end,
                 stops,
+                rtol,
                 runs: 0,
             };
             let held_targets: Vec<Target> = held.iter().map(|(_, t)| t.clone()).collect();
@@ -337,9 +346,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if run("start") {
         let holding = p.holding_torque();
         let w = (0.0, 10.0);
-        records.push(fit::<1>(
+        records.push(fit::<_, DRIVE_PARAMETERS, 1>(
             "start",
             "the bisection of the hoist relief torque on k_start (163.8 N·m)",
+            &m,
             &drives,
             [0],
             &[Unknown::new(names[0], 120.0, (1.05 * holding, 2000.0))?],
@@ -351,14 +361,68 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 Statistic::Mean(rope, w),
                 target("Table 2: F_mean, start [N]", 7848.0)?,
             )],
-            10.0,
+            (10.0, 1e-9),
         )?);
+    }
+    if run("rope") {
+        let pn = m.parameter_names();
+        let start = (0.0, 10.0);
+        let steady = (
+            0.5 * (sc.hoist_start + sc.hoist_ramp + sc.hoist_stop),
+            sc.hoist_stop,
+        );
+        // Two starts: the printed values, and the hook reading's (S₁ and K at the hook, i.e.
+        // a²S₁ = S₁ printed: S₁/a², K/a² under the printed reading), since χ² may have more
+        // than one minimum.
+        let a2 = p.hook_factor() * p.hook_factor();
+        for (label, s1, k) in [
+            ("rope, from the printed S₁, K", p.s1, p.k),
+            (
+                "rope, from S₁/a², K/a² (the hook reading)",
+                p.s1 / a2,
+                p.k / a2,
+            ),
+        ] {
+            records.push(fit::<_, 10, 2>(
+                label,
+                "the printed reading of the rope's stiffness and damping (S₁, K as given)",
+                &m,
+                &m,
+                [6, 8],
+                &[
+                    Unknown::new(pn[6], s1, (1e3, 1e9))?.with_scale(p.s1)?,
+                    Unknown::new(pn[8], k, (1.0, 1e7))?.with_scale(p.k)?,
+                ],
+                vec![
+                    (
+                        Statistic::Max(Quantity::PileSpeed, start),
+                        target("pile peak speed q̇₂ (Fig. 7) [m/s]", 0.279)?,
+                    ),
+                    (
+                        Statistic::Max(rope, start),
+                        target("Table 2: F_max, start (0–10 s) [N]", 9354.8)?,
+                    ),
+                ],
+                vec![
+                    (
+                        Statistic::Mean(rope, start),
+                        target("Table 2: F_mean, start [N]", 7848.0)?,
+                    ),
+                    (
+                        Statistic::Mean(Quantity::PileSpeed, steady),
+                        target("pile steady speed q̇₂ (Fig. 7) [m/s]", 0.162)?,
+                    ),
+                ],
+                (sc.hoist_stop, 1e-9),
+            )?);
+        }
     }
     if run("slew") {
         let w = (sc.slew_start, sc.slew_stop);
-        records.push(fit::<2>(
+        records.push(fit::<_, DRIVE_PARAMETERS, 2>(
             "slew",
             "the grid search of the slewing droop and relief torque (9 N·m·s/rad, 300 N·m)",
+            &m,
             &drives,
             [1, 2],
             &[
@@ -382,7 +446,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     57.3 / p.i2,
                 )?,
             )],
-            sc.slew_stop,
+            (sc.slew_stop, 1e-9),
         )?);
     }
     if run("brake") {
@@ -402,9 +466,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 ),
             ])
         };
-        records.push(fit::<2>(
+        records.push(fit::<_, DRIVE_PARAMETERS, 2>(
             "brake pair",
             "the chosen slewing brake (400 N·m, 0.5 rad/s)",
+            &m,
             &drives,
             [3, 4],
             &[
@@ -413,19 +478,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ],
             brake_rows()?,
             Vec::new(),
-            w.1,
+            // 1e-7: a 40-s run with two sensitivities costs about a minute at 1e-9; Δ needs
+            // the force to ~0.1 N of 7 848 (1e-5), which 1e-7 keeps.
+            (w.1, 1e-7),
         )?);
         let mut rows = brake_rows()?;
         let k_row = rows.pop().expect("two rows");
-        records.push(fit::<1>(
+        records.push(fit::<_, DRIVE_PARAMETERS, 1>(
             "brake torque",
             "the chosen slewing brake torque (400 N·m)",
+            &m,
             &drives,
             [3],
             &[Unknown::new(names[3], 400.0, (300.0, 5000.0))?],
             rows,
             vec![k_row],
-            w.1,
+            // 1e-7: a 40-s run with two sensitivities costs about a minute at 1e-9; Δ needs
+            // the force to ~0.1 N of 7 848 (1e-5), which 1e-7 keeps.
+            (w.1, 1e-7),
         )?);
     }
     std::fs::create_dir_all(&cli.out)?;
