@@ -263,7 +263,7 @@ fn fit<M: Parametric<6, P>, const P: usize, const Q: usize>(
     unknowns: &[Unknown],
     fitted: Vec<(Statistic, Target)>,
     held: Vec<(Statistic, Target)>,
-    (t_end, rtol): (f64, f64),
+    (t_end, rtol, max_evaluations): (f64, f64, usize),
 ) -> Result<FitRecord, Error>
 where
     for<'a> DriveExperiment<'a, M, P, Q>: Experiment,
@@ -280,7 +280,11 @@ where
         runs: 0,
     };
     let targets: Vec<Target> = fitted.iter().map(|(_, t)| t.clone()).collect();
-    let result = identify(&mut e, unknowns, &targets, &FitOptions::default());
+    let options = FitOptions {
+        max_evaluations,
+        ..FitOptions::default()
+    };
+    let result = identify(&mut e, unknowns, &targets, &options);
     let mut runs = e.runs;
     let (result, held_out) = match result {
         Ok(fit) => {
@@ -314,6 +318,8 @@ where
                 Vec::new(),
             )
         }
+        // A fit that runs out of evaluations is a result too: recorded with its last values.
+        Err(err @ Error::NotConverged { .. }) => (Err(err.to_string()), Vec::new()),
         Err(err) => return Err(err),
     };
     Ok(FitRecord {
@@ -361,7 +367,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 Statistic::Mean(rope, w),
                 target("Table 2: F_mean, start [N]", 7848.0)?,
             )],
-            (10.0, 1e-9),
+            (10.0, 1e-9, 200),
         )?);
     }
     if run("rope") {
@@ -413,7 +419,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         target("pile steady speed q̇₂ (Fig. 7) [m/s]", 0.162)?,
                     ),
                 ],
-                (sc.hoist_stop, 1e-9),
+                (sc.hoist_stop, 1e-9, 200),
             )?);
         }
     }
@@ -446,7 +452,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     57.3 / p.i2,
                 )?,
             )],
-            (sc.slew_stop, 1e-9),
+            (sc.slew_stop, 1e-9, 200),
         )?);
     }
     if run("brake") {
@@ -478,9 +484,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ],
             brake_rows()?,
             Vec::new(),
-            // 1e-7: a 40-s run with two sensitivities costs about a minute at 1e-9; Δ needs
-            // the force to ~0.1 N of 7 848 (1e-5), which 1e-7 keeps.
-            (w.1, 1e-7),
+            // 1e-7: a 40-s run with sensitivities costs tens of seconds (the brake's slip makes
+            // the motor stiff for Dopri5); Δ needs the force to ~0.1 N of 7 848 (1e-5), which
+            // 1e-7 keeps. At most 20 runs per fit.
+            (w.1, 1e-7, 20),
         )?);
         let mut rows = brake_rows()?;
         let k_row = rows.pop().expect("two rows");
@@ -493,9 +500,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             &[Unknown::new(names[3], 400.0, (300.0, 5000.0))?],
             rows,
             vec![k_row],
-            // 1e-7: a 40-s run with two sensitivities costs about a minute at 1e-9; Δ needs
-            // the force to ~0.1 N of 7 848 (1e-5), which 1e-7 keeps.
-            (w.1, 1e-7),
+            // 1e-7: a 40-s run with sensitivities costs tens of seconds (the brake's slip makes
+            // the motor stiff for Dopri5); Δ needs the force to ~0.1 N of 7 848 (1e-5), which
+            // 1e-7 keeps. At most 20 runs per fit.
+            (w.1, 1e-7, 20),
         )?);
     }
     std::fs::create_dir_all(&cli.out)?;
