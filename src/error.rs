@@ -355,6 +355,59 @@ impl fmt::Display for Error {
 
 impl std::error::Error for Error {}
 
+/// A model run that failed: why, and everything computed up to there (the outputs at the
+/// output times the integration reached; empty if the run was refused before it started).
+///
+/// `?` converts it into a [`lagrangian::Error`](crate::Error), dropping the partial result,
+/// so code that only wants the error keeps working unchanged.
+///
+/// Its home is the crate root, `lagrangian::SimulationFailure` (the studies take one, and the
+/// core uses nothing of the models); `models::SimulationFailure` is a re-export of it.
+pub struct SimulationFailure<T> {
+    /// Why the run stopped; [`Error::time`] gives the time for integration errors (the time
+    /// the solution reached).
+    pub error: Error,
+    /// What was computed before the failure (boxed, so that `Result<T, SimulationFailure<T>>`
+    /// stays small).
+    pub partial: Box<T>,
+}
+
+impl<T> SimulationFailure<T> {
+    #[cfg_attr(not(feature = "models"), allow(dead_code))]
+    pub(crate) fn new(error: Error, partial: T) -> Self {
+        SimulationFailure {
+            error,
+            partial: Box::new(partial),
+        }
+    }
+}
+
+impl<T> fmt::Display for SimulationFailure<T> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.error.fmt(f)
+    }
+}
+
+impl<T> fmt::Debug for SimulationFailure<T> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("SimulationFailure")
+            .field("error", &self.error)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<T> std::error::Error for SimulationFailure<T> {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        Some(&self.error)
+    }
+}
+
+impl<T> From<SimulationFailure<T>> for Error {
+    fn from(f: SimulationFailure<T>) -> Self {
+        f.error
+    }
+}
+
 /// A number in the short form the messages use: the shortest decimal that reads back as the
 /// same `f64` when `1e-4 ≤ |x| < 1e6` (or `x = 0`), else scientific notation (`1e308`, not 309
 /// digits; `2.5e-7`). `NaN`, `inf` and `-inf` as Rust prints them.

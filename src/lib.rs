@@ -97,6 +97,7 @@
 //! | integrate any first-order ODE `ẋ = f(t, x)` | [`integrate`]: [`OdeSystem`](integrate::OdeSystem), [`Solver::solve`](integrate::Solver::solve) (lower-level) |
 //! | the static equilibrium, the linearisation (M, C, K), modes, receptances | [`linear`] |
 //! | peaks, means, dynamic coefficients of sampled results | [`analysis`] |
+//! | a piecewise-linear set-point profile (a lever ramped up, a flow ramped down) | [`profile`] |
 //! | shape a command to cancel a mode's vibration (ZV, ZVD, EI) | [`shaping`] |
 //! | functions with exact derivatives where num-dual's are NaN | [`functions`] |
 //! | the papers' machines, and drive, brake and friction laws | [`models`] (the machines: feature `models`) |
@@ -150,6 +151,7 @@ pub mod output;
 #[cfg(feature = "plot")]
 #[cfg_attr(docsrs, doc(cfg(feature = "plot")))]
 pub mod plot;
+pub mod profile;
 pub mod sensitivity;
 pub mod shaping;
 mod spd;
@@ -161,7 +163,7 @@ pub use dynamics::{
     derive_equations_of_motion, derive_equations_of_motion_num_dual, Dynamics, Energy,
     EquationsOfMotion, PowerBalance,
 };
-pub use error::Error;
+pub use error::{Error, SimulationFailure};
 pub use lagrangian::{DualScalar, Lagrangian};
 
 /// Re-exported so that users name the same `nalgebra` and `num-dual` the crate was built with.

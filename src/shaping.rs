@@ -34,12 +34,13 @@
 //!   solved from those conditions by Newton's method (see [`Shaper::ei`]).
 //!
 //! [`Shaper::apply`] shapes a piecewise-linear [`Profile`] exactly (the result is again
-//! piecewise linear), [`Shaper::apply_to_motor`] a hydraulic motor's reference speed, and
+//! piecewise linear), [`Shaper::apply_to_motor`] the command of a drive (a [`CommandedDrive`],
+//! such as the models' hydraulic motor, whose command is its reference speed), and
 //! [`Shaper::shape_fn`] any command given as a function. See [docs/shaping.md](https://github.com/lagrangian-rs/lagrangian/blob/main/docs/shaping.md) for the theory,
 //! the sources and the measured figures.
 //!
 //! ```
-//! use lagrangian::models::drives::Profile;
+//! use lagrangian::profile::Profile;
 //! use lagrangian::shaping::Shaper;
 //! // A mode at 2 rad/s with 2 % damping; a set point ramped from 0 to 1 between 1 s and 1.5 s.
 //! let zvd = Shaper::zvd(2.0, 0.02)?;
@@ -57,7 +58,7 @@
 //! ```
 
 use crate::error::Short;
-use crate::models::drives::{HydraulicMotor, Profile};
+use crate::profile::Profile;
 use crate::{DualScalar, Error};
 use nalgebra::SVector;
 use num_dual::jacobian;
@@ -66,6 +67,42 @@ use std::f64::consts::PI;
 /// The vibration tolerance of [`Shaper::ei`] that the literature uses: 5 % of the unshaped
 /// residual vibration.
 pub const DEFAULT_VIBRATION_TOLERANCE: f64 = 0.05;
+
+/// A drive commanded by a piecewise-linear [`Profile`], whose command
+/// [`Shaper::apply_to_motor`] can replace by the shaped one.
+///
+/// Shaping needs no more of a drive than this, so the core names no model type: the models'
+/// [`HydraulicMotor`](crate::models::drives::HydraulicMotor) implements it (its command is the
+/// no-load reference speed), and so can a user's own drive.
+///
+/// ```
+/// use lagrangian::profile::Profile;
+/// use lagrangian::shaping::{CommandedDrive, Shaper};
+/// /// A valve whose opening follows a set point, with a fixed gain.
+/// struct Valve { gain: f64, opening: Profile }
+/// impl CommandedDrive for Valve {
+///     fn command(&self) -> &Profile { &self.opening }
+///     fn with_command(&self, opening: Profile) -> Result<Self, lagrangian::Error> {
+///         Ok(Valve { gain: self.gain, opening })
+///     }
+/// }
+/// let valve = Valve { gain: 2.0, opening: Profile::new(&[(0.0, 0.0), (0.1, 1.0)])? };
+/// let shaped = Shaper::zvd(2.0, 0.05)?.apply_to_motor(&valve)?;
+/// assert_eq!(shaped.gain, 2.0);
+/// assert!((shaped.opening.value(10.0) - 1.0).abs() < 1e-15);
+/// # Ok::<(), lagrangian::Error>(())
+/// ```
+pub trait CommandedDrive: Sized {
+    /// The drive's command `u(t)`.
+    fn command(&self) -> &Profile;
+
+    /// The same drive with `command` in place of its own.
+    ///
+    /// # Errors
+    /// Whatever the drive's constructor refuses (for the models' hydraulic motor, nothing: its
+    /// droop and relief torque were checked when it was built).
+    fn with_command(&self, command: Profile) -> Result<Self, Error>;
+}
 
 /// One impulse of a [`Shaper`]: `amplitude · δ(t − time)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -577,7 +614,7 @@ impl Shaper {
     /// at the first point's time and ends [`duration`](Self::duration) after the last).
     ///
     /// ```
-    /// use lagrangian::models::drives::Profile;
+    /// use lagrangian::profile::Profile;
     /// use lagrangian::shaping::Shaper;
     /// let zv = Shaper::zv(std::f64::consts::PI, 0.0)?; // impulses ½ at 0 s and 1 s
     /// let step = Profile::new(&[(0.0, 0.0), (0.5, 2.0)])?;
@@ -674,17 +711,29 @@ impl Shaper {
         Profile::new(&shaped)
     }
 
-    /// A hydraulic motor like `motor` (same droop and relief torque) whose no-load reference
-    /// speed `ω_ref(t)` is the shaped one, [`apply`](Self::apply) of its profile.
+    /// A drive like `drive` whose command is the shaped one, [`apply`](Self::apply) of its
+    /// [`command`](CommandedDrive::command): for the models' hydraulic motor
+    /// ([`models::drives::HydraulicMotor`](crate::models::drives::HydraulicMotor)) the same droop
+    /// and relief torque with the shaped no-load reference speed `ω_ref(t)`.
+    ///
+    /// ```
+    /// use lagrangian::models::drives::HydraulicMotor;
+    /// use lagrangian::profile::Profile;
+    /// use lagrangian::shaping::{CommandedDrive, Shaper};
+    /// let motor = HydraulicMotor::new(5.0, 200.0, Profile::new(&[(0.0, 0.0), (1.0, 50.0)])?)?;
+    /// let zv = Shaper::zv(std::f64::consts::PI, 0.0)?; // impulses ½ at 0 s and 1 s
+    /// let shaped = zv.apply_to_motor(&motor)?;
+    /// assert_eq!(shaped.speed_ref().value(1.0), 25.0); // half the ramp has arrived
+    /// assert_eq!(shaped.command(), &zv.apply(motor.command())?);
+    /// assert_eq!((shaped.droop(), shaped.relief_torque()), (5.0, 200.0));
+    /// # Ok::<(), lagrangian::Error>(())
+    /// ```
     ///
     /// # Errors
-    /// Those of [`apply`](Self::apply) and [`HydraulicMotor::new`].
-    pub fn apply_to_motor(&self, motor: &HydraulicMotor) -> Result<HydraulicMotor, Error> {
-        HydraulicMotor::new(
-            motor.droop(),
-            motor.relief_torque(),
-            self.apply(motor.speed_ref())?,
-        )
+    /// Those of [`apply`](Self::apply) and of the drive's
+    /// [`with_command`](CommandedDrive::with_command).
+    pub fn apply_to_motor<M: CommandedDrive>(&self, drive: &M) -> Result<M, Error> {
+        drive.with_command(self.apply(drive.command())?)
     }
 
     /// Any command `u(t)` shaped: the function `t ↦ Σ Aᵢ u(t − tᵢ)`, which evaluates `u` once

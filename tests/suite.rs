@@ -126,6 +126,8 @@ mod shaping;
 #[cfg(feature = "models")]
 #[path = "shaping_models.rs"]
 mod shaping_models;
+#[path = "source_tree.rs"]
+mod source_tree;
 
 /// Every `tests/*.rs` is a module of this suite or a `[[test]]` target of its own.
 #[test]

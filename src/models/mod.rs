@@ -2,8 +2,11 @@
 //! drive, brake and friction characteristics they share.
 //!
 //! The two machines of the papers, [`pile_press`] and [`boom_lift`], are behind the default
-//! feature `models`; [`drives`] is always there (the command shaping of [`crate::shaping`] and
-//! a user's own models build on it).
+//! feature `models`; [`drives`] is always there (a user's own models build on it).
+//!
+//! The models sit on top of the core: they use [`crate::profile`], [`crate::shaping`],
+//! [`crate::integrate`] and the rest, and no module outside `models` uses them
+//! (docs/design.md, "The import graph"; `tests/source_tree.rs` checks it).
 
 #[cfg(feature = "models")]
 #[cfg_attr(docsrs, doc(cfg(feature = "models")))]
@@ -13,58 +16,10 @@ pub mod drives;
 #[cfg_attr(docsrs, doc(cfg(feature = "models")))]
 pub mod pile_press;
 
-use crate::Error;
-use std::fmt;
-
-/// A model run that failed: why, and everything computed up to there (the outputs at the
-/// output times the integration reached; empty if the run was refused before it started).
-///
-/// `?` converts it into a [`lagrangian::Error`](crate::Error), dropping the partial result,
-/// so code that only wants the error keeps working unchanged.
-pub struct SimulationFailure<T> {
-    /// Why the run stopped; [`Error::time`] gives the time for integration errors (the time
-    /// the solution reached).
-    pub error: Error,
-    /// What was computed before the failure (boxed, so that `Result<T, SimulationFailure<T>>`
-    /// stays small).
-    pub partial: Box<T>,
-}
-
-impl<T> SimulationFailure<T> {
-    #[cfg_attr(not(feature = "models"), allow(dead_code))]
-    pub(crate) fn new(error: Error, partial: T) -> Self {
-        SimulationFailure {
-            error,
-            partial: Box::new(partial),
-        }
-    }
-}
-
-impl<T> fmt::Display for SimulationFailure<T> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        self.error.fmt(f)
-    }
-}
-
-impl<T> fmt::Debug for SimulationFailure<T> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("SimulationFailure")
-            .field("error", &self.error)
-            .finish_non_exhaustive()
-    }
-}
-
-impl<T> std::error::Error for SimulationFailure<T> {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        Some(&self.error)
-    }
-}
-
-impl<T> From<SimulationFailure<T>> for Error {
-    fn from(f: SimulationFailure<T>) -> Self {
-        f.error
-    }
-}
+/// A model run that failed, re-exported from its home [`crate::SimulationFailure`] (the
+/// core's, so that the studies can take one without depending on the models).
+#[doc(no_inline)]
+pub use crate::error::SimulationFailure;
 
 /// What a paper's value is to a model, in the comparison tables of both machines
 /// (`pile_press::comparison`, `boom_lift::scenario::comparison`): every row says whether the

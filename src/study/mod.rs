@@ -65,8 +65,8 @@ pub use runner::{Case, Runner, Timing};
 pub use shard::{merge, Shard};
 
 use crate::integrate::Failure;
-use crate::models::SimulationFailure;
 use crate::Error;
+use crate::SimulationFailure;
 
 /// Names of the meta columns of the result files; a parameter or output may not take them.
 pub(crate) const RESERVED: [&str; 3] = ["case", "error", "t_reached"];
