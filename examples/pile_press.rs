@@ -664,8 +664,11 @@ mod app {
     }
 
     /// The receptance from the slewing-motor torque (a force on q5) to the two sways q3, q4 and
-    /// the slew q6, about the static state, with the damped modal frequencies marked (where the
-    /// peaks of lightly damped modes sit; tests/response_peaks.rs).
+    /// the slew q6, about the static state, with the damped modal frequencies marked and
+    /// labelled f1, f2, … (where the peaks of lightly damped modes sit;
+    /// tests/response_peaks.rs). The linearisation about the static state has no path from the
+    /// slewing torque to the sway in the boom plane q3 (its receptance is exactly zero): the
+    /// figure says so in a note instead of a legend entry with no curve.
     fn bode(dir: &Path, model: &PilePress) -> Result<(), Error> {
         use lagrangian::linear::{log_space, DampedModeKind};
         let lin = model.linearization()?;
@@ -858,13 +861,16 @@ mod app {
                 .collect()
         };
         let sc = model.scenario();
-        plot(
+        // The force peaks within the first 0.05 s, which the 10-s axis squeezes against its
+        // start: a second panel shows the first 0.1 s.
+        lagrangian::plot::line_chart_with_detail(
             &dir.join("fig20_rope_force_start.svg"),
             "Fig. 20: rope-fall force when starting to lift and slew (0–10 s)",
             "t [s]",
             "F [N]",
             &[("ours", window(0.0, 10.0))],
             &paper_values("fig20_rope_force_start"),
+            (0.0, 0.1),
         )?;
         plot(
             &dir.join("fig21_rope_force_slew_brake.svg"),

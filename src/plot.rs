@@ -199,17 +199,40 @@ fn log_tick(v: f64) -> String {
     }
 }
 
-/// The dash patterns `(dash, gap)` in pixels of the paper's levels, in order.
-const DASHES: [(u32, u32); 3] = [(12, 6), (3, 4), (6, 10)];
+/// The line patterns of the paper's levels, in order: each a repeated sequence of `(on, off)`
+/// lengths in pixels. Long dashes, dots and dash-dots read apart in black at a glance, also
+/// when two levels lie close together (Fig. 20's model and measured `F_max`, 1.4 % apart).
+const PATTERNS: [&[(f64, f64)]; 3] = [&[(16.0, 6.0)], &[(2.5, 4.5)], &[(12.0, 4.0), (2.5, 4.0)]];
 
-/// The corner (or middle of a side) of the plot where the legend hides the fewest points: the curves' points, the
-/// references' points and the levels' ends and middles, counted in a box of the legend's
-/// estimated size (in fractions of the plot area: 10 px a character of the longest label and
-/// 24 px a line, of about 780 × 380 px).
+/// The pieces `(from, to)` in pixels of a line `length` pixels long drawn in `pattern`.
+fn pattern_pieces(pattern: &[(f64, f64)], length: f64) -> Vec<(f64, f64)> {
+    let mut pieces = Vec::new();
+    let mut at = 0.0;
+    'outer: loop {
+        for &(on, off) in pattern {
+            if at >= length {
+                break 'outer;
+            }
+            pieces.push((at, (at + on).min(length)));
+            at += on + off;
+        }
+        if pattern.iter().all(|&(on, off)| on + off <= 0.0) {
+            break;
+        }
+    }
+    pieces
+}
+
+/// The corner (or middle of a side) of the plot where the legend hides the fewest points: the
+/// curves' points, the references' points and the levels' ends and middles, counted in a box of
+/// the legend's estimated size (in fractions of the plot area of `area_px` pixels: 10 px a
+/// character of the longest label plus 76 px for the line sample and the margins, and 24 px a
+/// line).
 fn legend_corner(
     curves: &[Curve<'_>],
     references: &[Reference<'_>],
     (x0, x1, y0, y1): (f64, f64, f64, f64),
+    (area_w, area_h): (f64, f64),
 ) -> SeriesLabelPosition {
     let labels = curves
         .iter()
@@ -222,8 +245,8 @@ fn legend_corner(
         longest = longest.max(l.chars().count());
         lines += 1;
     }
-    let w = ((longest * 10 + 60) as f64 / 780.0).min(1.0);
-    let h = ((lines * 24 + 16) as f64 / 380.0).min(1.0);
+    let w = ((longest * 10 + 76) as f64 / area_w).min(1.0);
+    let h = ((lines * 24 + 16) as f64 / area_h).min(1.0);
     let mut points: Vec<(f64, f64)> = curves.iter().flat_map(|c| c.1.iter().copied()).collect();
     for r in references {
         match r {
@@ -351,27 +374,187 @@ pub fn line_chart_with_references(
     curves: &[Curve<'_>],
     references: &[Reference<'_>],
 ) -> Result<(), Error> {
-    let err = |e: &dyn std::fmt::Display| Error::OutputFile {
-        path: path.display().to_string(),
-        message: e.to_string(),
+    let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
+    let err = output_error(path);
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let panel = Panel {
+        title,
+        x_label,
+        y_label,
+        window: None,
+        legend: true,
     };
-    let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
-    let Some((x0, x1, y0, y1)) = bounds(curves, references) else {
-        let points: usize = curves.iter().map(|c| c.1.len()).sum();
+    draw_line_panel(&root, &panel, curves, references, &err)?;
+    root.present().map_err(|e| err(&e))
+}
+
+/// [`line_chart_with_references`] with a second panel below, 900 × 860 in all: the same curves
+/// and references over `detail = (from, to)` only, its y axis fitted to the points there, with
+/// no legend of its own (the lines are those of the upper panel's legend). For a
+/// figure whose feature of interest is short against its span, such as the force peak in the
+/// first 0.05 s of Fig. 20's 10 s, which the full panel squeezes against its axis.
+///
+/// ```no_run
+/// use lagrangian::plot::{line_chart_with_detail, Reference};
+/// let curve: Vec<(f64, f64)> = (0..=10_000)
+///     .map(|i| i as f64 * 1e-3)
+///     .map(|t| (t, 7848.0 + 1500.0 * (-t / 0.02).exp() * (100.0 * t).sin()))
+///     .collect();
+/// line_chart_with_detail(
+///     "start.svg".as_ref(), "Rope force at the start", "t [s]", "F [N]", &[("ours", curve)],
+///     &[Reference::Level { label: "paper: F_mean", y: 7848.0, x: None }],
+///     (0.0, 0.1),
+/// )?;
+/// # Ok::<(), lagrangian::Error>(())
+/// ```
+///
+/// # Errors
+/// As [`line_chart_with_references`], and [`Error::NothingToPlot`] if no finite point lies in
+/// `detail` or `detail` is not an interval `from < to` (nothing is written).
+pub fn line_chart_with_detail(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    curves: &[Curve<'_>],
+    references: &[Reference<'_>],
+    detail: (f64, f64),
+) -> Result<(), Error> {
+    let (from, to) = detail;
+    if !(from.is_finite() && to.is_finite() && from < to) {
         return Err(Error::NothingToPlot {
             figure: title.to_string(),
+            reason: format!("the detail window ({from}, {to}) is not a finite interval from < to"),
+        });
+    }
+    let in_window = |&(x, _): &(f64, f64)| x >= from && x <= to;
+    if !curves
+        .iter()
+        .flat_map(|c| c.1.iter())
+        .any(|p| in_window(p) && p.1.is_finite())
+    {
+        return Err(Error::NothingToPlot {
+            figure: title.to_string(),
+            reason: format!(
+                "no finite point of its curves lies in the detail window [{from}, {to}]"
+            ),
+        });
+    }
+    // The whole run first: refused before anything is written if nothing is finite.
+    if bounds(curves, references).is_none() {
+        return line_chart_with_references(path, title, x_label, y_label, curves, references);
+    }
+    let root = SVGBackend::new(path, (900, 860)).into_drawing_area();
+    let err = output_error(path);
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let (upper, lower) = root.split_vertically(480);
+    let whole = Panel {
+        title,
+        x_label,
+        y_label,
+        window: None,
+        legend: true,
+    };
+    draw_line_panel(&upper, &whole, curves, references, &err)?;
+    let detail_title = format!(
+        "detail: {} from {} to {} (the lines of the legend above)",
+        x_label.split('[').next().unwrap_or(x_label).trim(),
+        log_tick(from),
+        x_label.rfind('[').map_or(log_tick(to), |i| format!(
+            "{} {}",
+            log_tick(to),
+            x_label[i + 1..].trim_end_matches(']')
+        ))
+    );
+    let part = Panel {
+        title: &detail_title,
+        x_label,
+        y_label,
+        window: Some(detail),
+        legend: false,
+    };
+    draw_line_panel(&lower, &part, curves, references, &err)?;
+    root.present().map_err(|e| err(&e))
+}
+
+/// What one panel of a line chart shows: its caption, the axes' labels, and the x window it is
+/// limited to (`None`: all the data).
+struct Panel<'a> {
+    title: &'a str,
+    x_label: &'a str,
+    y_label: &'a str,
+    window: Option<(f64, f64)>,
+    /// Whether it has a legend (a detail panel has none: the lines are the main panel's).
+    legend: bool,
+}
+
+/// The [`Error::OutputFile`] of a drawing error writing `path`.
+fn output_error(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> Error + '_ {
+    move |e| Error::OutputFile {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// Draws one panel of [`line_chart_with_references`] on `area`.
+fn draw_line_panel(
+    area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+    panel: &Panel<'_>,
+    curves: &[Curve<'_>],
+    references: &[Reference<'_>],
+    err: &dyn Fn(&dyn std::fmt::Display) -> Error,
+) -> Result<(), Error> {
+    let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    // A window keeps the points inside it (the axes fit them) and the levels, clipped to it.
+    let windowed: Vec<Curve<'_>>;
+    let windowed_refs: Vec<Reference<'_>>;
+    let (curves, references) = match panel.window {
+        None => (curves, references),
+        Some((a, b)) => {
+            let inside = |p: &(f64, f64)| p.0 >= a && p.0 <= b;
+            windowed = curves
+                .iter()
+                .map(|(n, d)| (*n, d.iter().copied().filter(inside).collect()))
+                .collect();
+            windowed_refs = references
+                .iter()
+                .map(|r| match r {
+                    Reference::Points {
+                        label,
+                        points,
+                        like,
+                    } => Reference::Points {
+                        label,
+                        points: points.iter().copied().filter(inside).collect(),
+                        like: *like,
+                    },
+                    Reference::Level { label, y, x } => Reference::Level {
+                        label,
+                        y: *y,
+                        x: Some(x.map_or((a, b), |(u, v)| (u.max(a), v.min(b)))),
+                    },
+                })
+                .collect();
+            (&windowed[..], &windowed_refs[..])
+        }
+    };
+    let Some((mut x0, mut x1, y0, y1)) = bounds(curves, references) else {
+        let points: usize = curves.iter().map(|c| c.1.len()).sum();
+        return Err(Error::NothingToPlot {
+            figure: panel.title.to_string(),
             reason: format!(
                 "none of the {points} points of its {} curve(s) has a finite x and y",
                 curves.len()
             ),
         });
     };
-    let xf = AxisFormat::new(x_label, x0, x1, 10);
-    let yf = AxisFormat::new(y_label, y0, y1, 10);
-    let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", TITLE_FONT))
+    if let Some((a, b)) = panel.window {
+        (x0, x1) = (a, b);
+    }
+    let xf = AxisFormat::new(panel.x_label, x0, x1, 10);
+    let yf = AxisFormat::new(panel.y_label, y0, y1, 10);
+    let mut chart = ChartBuilder::on(area)
+        .caption(panel.title, ("sans-serif", TITLE_FONT))
         .margin(12)
         .x_label_area_size(56)
         .y_label_area_size(96)
@@ -391,6 +574,11 @@ pub fn line_chart_with_references(
         .bold_line_style(BLACK.mix(0.15))
         .draw()
         .map_err(|e| err(&e))?;
+    let (px, py) = chart.plotting_area().get_pixel_range();
+    let (width_px, height_px) = (
+        f64::from((px.end - px.start).max(1)),
+        f64::from((py.end - py.start).max(1)),
+    );
     for (i, (name, data)) in curves.iter().enumerate() {
         let c = PALETTE[i % PALETTE.len()];
         chart
@@ -400,7 +588,7 @@ pub fn line_chart_with_references(
             ))
             .map_err(|e| err(&e))?
             .label(*name)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3)));
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 36, y)], c.stroke_width(3)));
     }
     let mut levels = 0;
     for r in references {
@@ -424,55 +612,167 @@ pub fn line_chart_with_references(
                     .map_err(|e| err(&e))?
                     .label(*label)
                     .legend(move |(x, y)| {
-                        EmptyElement::at((x + 12, y))
+                        EmptyElement::at((x + 18, y))
                             + Circle::new((0, 0), 6, fill.unwrap_or(WHITE).filled())
                             + Circle::new((0, 0), 7, BLACK.stroke_width(2))
                     });
             }
             Reference::Level { label, y, x } => {
                 let (a, b) = x.unwrap_or((x0, x1));
-                // Each level its own dash pattern, so that several read apart in black.
-                let (dash, gap) = DASHES[levels % DASHES.len()];
+                let (a, b) = (a.max(x0), b.min(x1));
+                // Each level its own line pattern, so that several read apart in black.
+                let pattern = PATTERNS[levels % PATTERNS.len()];
                 levels += 1;
+                let per_px = (x1 - x0) / width_px;
+                let pieces = if b > a && y.is_finite() {
+                    pattern_pieces(pattern, (b - a) / per_px)
+                } else {
+                    Vec::new()
+                };
+                let yv = *y;
                 chart
-                    .draw_series(DashedLineSeries::new(
-                        vec![(a.max(x0), *y), (b.min(x1), *y)],
-                        dash,
-                        gap,
-                        BLACK.stroke_width(2),
-                    ))
+                    .draw_series(pieces.into_iter().map(|(u, v)| {
+                        PathElement::new(
+                            vec![(a + u * per_px, yv), (a + v * per_px, yv)],
+                            BLACK.stroke_width(2),
+                        )
+                    }))
                     .map_err(|e| err(&e))?
                     .label(*label)
                     .legend(move |(x, y)| {
-                        let seg = |k: u32| {
-                            let from = (k * (dash + gap)).min(24) as i32;
-                            let to = (k * (dash + gap) + dash).min(24) as i32;
-                            PathElement::new(vec![(from, 0), (to, 0)], BLACK.stroke_width(2))
+                        // Six pieces is the most a pattern has in the 36-px sample; the rest
+                        // are empty (zero length, drawn as nothing).
+                        let pieces = pattern_pieces(pattern, 36.0);
+                        let seg = |k: usize| {
+                            let (u, v) = pieces.get(k).copied().unwrap_or((36.0, 36.0));
+                            PathElement::new(
+                                vec![(u.round() as i32, 0), (v.round() as i32, 0)],
+                                BLACK.stroke_width(2),
+                            )
                         };
-                        EmptyElement::at((x, y)) + seg(0) + seg(1) + seg(2)
+                        EmptyElement::at((x, y))
+                            + seg(0)
+                            + seg(1)
+                            + seg(2)
+                            + seg(3)
+                            + seg(4)
+                            + seg(5)
                     });
             }
         }
     }
-    if curves.len() > 1 || !references.is_empty() {
+    if panel.legend && (curves.len() > 1 || !references.is_empty()) {
         chart
             .configure_series_labels()
             .label_font(("sans-serif", LEGEND_FONT))
-            .position(legend_corner(curves, references, (x0, x1, y0, y1)))
+            .legend_area_size(44)
+            .position(legend_corner(
+                curves,
+                references,
+                (x0, x1, y0, y1),
+                (width_px, height_px),
+            ))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .draw()
             .map_err(|e| err(&e))?;
     }
-    root.present().map_err(|e| err(&e))
+    Ok(())
 }
 
-/// Writes a 900 × 700 SVG Bode plot of `response` to `path`: the magnitude `20 log₁₀|H|` (dB)
-/// above and the unwrapped phase (degrees) below, both against the frequency in Hz on a
+/// One output's curves of a Bode plot: its label, magnitude (dB) and phase (deg) points.
+type BodeCurve = (String, Vec<(f64, f64)>, Vec<(f64, f64)>);
+
+/// The curves of [`bode_plot`] and, for each output it does not draw, the note that says why:
+/// an output whose receptance is exactly zero at every positive frequency of the grid (the
+/// input does not reach it in the linearisation, e.g. by a symmetry) has no magnitude to draw
+/// in dB, and an output with no finite value has none either. Neither takes a legend entry;
+/// each gets two lines of note, its label and why.
+fn bode_curves(
+    response: &FrequencyResponse,
+    labels: &[&str],
+) -> Result<(Vec<BodeCurve>, Vec<String>), Error> {
+    let hz = response.frequency_hz();
+    let mut curves = Vec::new();
+    let mut notes = Vec::new();
+    for (j, &o) in response.outputs.iter().enumerate() {
+        let name = labels
+            .get(j)
+            .map(|s| s.to_string())
+            .unwrap_or_else(|| format!("q{o}"));
+        let h = response.channel(o)?;
+        let db = response.magnitude_db(o)?;
+        let phase = response.phase(o)?;
+        let positive: Vec<usize> = (0..hz.len()).filter(|&k| hz[k] > 0.0).collect();
+        if !positive.is_empty() && positive.iter().all(|&k| h[k].norm() == 0.0) {
+            // Two lines, so that a long label still fits the figure's width.
+            notes.push(format!("not drawn: {name}"));
+            notes.push(
+                "    |H| = 0 at every frequency: the input does not reach it in the linearisation"
+                    .to_string(),
+            );
+            continue;
+        }
+        let idx: Vec<usize> = positive
+            .into_iter()
+            .filter(|&k| db[k].is_finite() && phase[k].is_finite())
+            .collect();
+        if idx.is_empty() {
+            notes.push(format!("not drawn: {name}"));
+            notes.push("    no finite, non-zero |H| at a positive frequency".to_string());
+            continue;
+        }
+        curves.push((
+            name,
+            idx.iter().map(|&k| (hz[k], db[k])).collect(),
+            idx.iter()
+                .map(|&k| (hz[k], phase[k].to_degrees()))
+                .collect(),
+        ));
+    }
+    Ok((curves, notes))
+}
+
+/// The label of the `k`-th marked frequency (1-based): `f1 = 0.523 Hz`, three significant
+/// digits.
+fn marker_label(k: usize, f_hz: f64) -> String {
+    format!(
+        "f{k} = {} Hz",
+        log_tick(format!("{f_hz:.2e}").parse().unwrap_or(f_hz))
+    )
+}
+
+/// Rows for labels that start at pixel `x` and are `width` pixels wide, in order of `x`: each
+/// label takes the first row whose last label ends 8 px before it starts.
+fn label_rows(labels: &[(f64, f64)]) -> Vec<usize> {
+    let mut ends: Vec<f64> = Vec::new();
+    labels
+        .iter()
+        .map(|&(x, width)| {
+            let row = ends
+                .iter()
+                .position(|&end| end + 8.0 <= x)
+                .unwrap_or(ends.len());
+            if row == ends.len() {
+                ends.push(x + width);
+            } else {
+                ends[row] = x + width;
+            }
+            row
+        })
+        .collect()
+}
+
+/// Writes an SVG Bode plot of `response` to `path`, 900 px wide: the magnitude `20 log₁₀|H|`
+/// (dB) above and the unwrapped phase (degrees) below, both against the frequency in Hz on a
 /// logarithmic axis, one curve per output coordinate, labelled by `labels` in the order of
 /// `response.outputs` (`q<i>` where a label is missing). Each frequency of `markers_hz` (e.g.
-/// the modal frequencies) is drawn as a vertical dashed line in both panels. Grid points at
-/// `ω = 0` and non-finite values are skipped.
+/// the modal frequencies) is drawn as a vertical dashed line in both panels and labelled above
+/// the magnitude panel, `f1 = …`, `f2 = …` in the order given. The legend is below the panels,
+/// where it covers no curve. An output whose receptance is zero at every frequency (the input
+/// does not reach it) is not drawn and has no legend entry: a note under the legend names it
+/// and says why, as it does for an output with no finite value. Grid points at `ω = 0` and
+/// non-finite values are skipped.
 ///
 /// ```no_run
 /// use lagrangian::linear::{log_space, Linearization};
@@ -499,31 +799,8 @@ pub fn bode_plot(
     labels: &[&str],
     markers_hz: &[f64],
 ) -> Result<(), Error> {
-    let err = |e: &dyn std::fmt::Display| Error::OutputFile {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    };
-    let hz = response.frequency_hz();
-    // (label, magnitude points, phase points) per output.
-    type Points = Vec<(f64, f64)>;
-    let mut curves: Vec<(String, Points, Points)> = Vec::new();
-    for (j, &o) in response.outputs.iter().enumerate() {
-        let name = labels
-            .get(j)
-            .map(|s| s.to_string())
-            .unwrap_or_else(|| format!("q{o}"));
-        let db = response.magnitude_db(o)?;
-        let phase = response.phase(o)?;
-        let keep = |k: &usize| hz[*k] > 0.0 && db[*k].is_finite() && phase[*k].is_finite();
-        let idx: Vec<usize> = (0..hz.len()).filter(keep).collect();
-        curves.push((
-            name,
-            idx.iter().map(|&k| (hz[k], db[k])).collect(),
-            idx.iter()
-                .map(|&k| (hz[k], phase[k].to_degrees()))
-                .collect(),
-        ));
-    }
+    let err = output_error(path);
+    let (curves, notes) = bode_curves(response, labels)?;
     let magnitudes: Vec<(f64, f64)> = curves.iter().flat_map(|c| c.1.iter().copied()).collect();
     let phases: Vec<(f64, f64)> = curves.iter().flat_map(|c| c.2.iter().copied()).collect();
     if magnitudes.is_empty() {
@@ -532,7 +809,7 @@ pub fn bode_plot(
             reason: format!(
                 "none of the {} grid points has a positive frequency and a finite, non-zero \
                  receptance",
-                hz.len()
+                response.omega.len()
             ),
         });
     }
@@ -555,26 +832,83 @@ pub fn bode_plot(
     };
     let (m0, m1) = padded(span(&mut magnitudes.iter().map(|p| p.1)));
     let (p0, p1) = padded(span(&mut phases.iter().map(|p| p.1)));
-    let root = SVGBackend::new(path, (900, 700)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let root = root
-        .titled(title, ("sans-serif", TITLE_FONT))
-        .map_err(|e| err(&e))?;
-    let (upper, lower) = root.split_vertically(350);
-    let colours = PALETTE;
-    let markers: Vec<f64> = markers_hz
+    let markers: Vec<(String, f64)> = markers_hz
         .iter()
-        .copied()
-        .filter(|f| f.is_finite() && *f >= f0 && *f <= f1)
+        .enumerate()
+        .filter(|(_, f)| f.is_finite() && **f >= f0 && **f <= f1)
+        .map(|(k, &f)| (marker_label(k + 1, f), f))
         .collect();
+
+    // The layout, top to bottom: title, the markers' labels, the two panels, the legend and the
+    // notes. The plot area of both panels spans x from MARGIN + Y_AXIS to WIDTH − MARGIN.
+    const WIDTH: u32 = 900;
+    const MARGIN: u32 = 12;
+    const Y_AXIS: u32 = 96;
+    const TITLE: u32 = 40;
+    const ROW: u32 = 22;
+    let (left, right) = (f64::from(MARGIN + Y_AXIS), f64::from(WIDTH - MARGIN));
+    let x_px = |f: f64| left + (right - left) * (f / f0).ln() / (f1 / f0).ln();
+    let char_px = 0.55 * f64::from(TICK_FONT);
+    // A label starts 3 px right of its line, or ends 3 px left of it where it would run off
+    // the figure's right edge.
+    let extents: Vec<(f64, f64, bool)> = markers
+        .iter()
+        .map(|(l, f)| {
+            let (x, w) = (x_px(*f), char_px * l.chars().count() as f64);
+            let flip = x + 3.0 + w > f64::from(WIDTH) - 4.0;
+            (if flip { x - 3.0 - w } else { x + 3.0 }, w, flip)
+        })
+        .collect();
+    let rows = label_rows(&extents.iter().map(|e| (e.0, e.1)).collect::<Vec<_>>());
+    let band = if markers.is_empty() {
+        0
+    } else {
+        ROW * (rows.iter().max().map_or(0, |r| r + 1) as u32) + 6
+    };
+    // Legend entries left to right, wrapped at the figure's width: a 36-px line and the label.
+    let mut legend_at = Vec::with_capacity(curves.len());
+    let (mut lx, mut lrow) = (left, 0u32);
+    for c in &curves {
+        let w = 44.0 + f64::from(LEGEND_FONT) * 0.55 * c.0.chars().count() as f64 + 24.0;
+        if lx > left && lx + w > right {
+            (lx, lrow) = (left, lrow + 1);
+        }
+        legend_at.push((lx, lrow));
+        lx += w;
+    }
+    let legend_rows = legend_at.last().map_or(0, |l| l.1 + 1);
+    let bottom = 8 + ROW * (legend_rows + notes.len() as u32) + 8;
+    let (upper_h, lower_h) = (330, 300);
+    let height = TITLE + band + upper_h + lower_h + bottom;
+
+    let root = SVGBackend::new(path, (WIDTH, height)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let (head, rest) = root.split_vertically(TITLE + band);
+    let (panels, foot) = rest.split_vertically(upper_h + lower_h);
+    let (upper, lower) = panels.split_vertically(upper_h);
+    head.draw(&Text::new(
+        title,
+        (i32::try_from(WIDTH / 2).unwrap_or(450), 8),
+        ("sans-serif", TITLE_FONT)
+            .into_font()
+            .style(FontStyle::Normal)
+            .color(&BLACK)
+            .pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Center,
+                plotters::style::text_anchor::VPos::Top,
+            )),
+    ))
+    .map_err(|e| err(&e))?;
+    let mut upper_top = None;
     for (panel, area, (y0, y1), y_label) in [
         (0, &upper, (m0, m1), "|H| [dB]"),
         (1, &lower, (p0, p1), "phase [deg]"),
     ] {
         let mut chart = ChartBuilder::on(area)
-            .margin(12)
+            .margin(MARGIN)
+            .margin_top(if panel == 0 { 4 } else { MARGIN })
             .x_label_area_size(56)
-            .y_label_area_size(96)
+            .y_label_area_size(Y_AXIS)
             .build_cartesian_2d((f0..f1).log_scale(), y0..y1)
             .map_err(|e| err(&e))?;
         let yf = AxisFormat::new(y_label, y0, y1, 10);
@@ -590,39 +924,87 @@ pub fn bode_plot(
             .bold_line_style(BLACK.mix(0.15))
             .draw()
             .map_err(|e| err(&e))?;
-        for &f in &markers {
+        for (_, f) in &markers {
             chart
                 .draw_series(DashedLineSeries::new(
-                    vec![(f, y0), (f, y1)],
+                    vec![(*f, y0), (*f, y1)],
                     6,
                     4,
                     BLACK.mix(0.5).stroke_width(1),
                 ))
                 .map_err(|e| err(&e))?;
         }
+        if panel == 0 {
+            upper_top = Some(
+                markers
+                    .iter()
+                    .map(|(_, f)| chart.backend_coord(&(*f, y1)))
+                    .collect::<Vec<_>>(),
+            );
+        }
         for (i, c) in curves.iter().enumerate() {
-            let colour = colours[i % colours.len()];
+            let colour = PALETTE[i % PALETTE.len()];
             let data = if panel == 0 { &c.1 } else { &c.2 };
             chart
                 .draw_series(LineSeries::new(
                     data.iter().copied(),
                     colour.stroke_width(2),
                 ))
-                .map_err(|e| err(&e))?
-                .label(c.0.as_str())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3))
-                });
-        }
-        if panel == 0 && curves.len() > 1 {
-            chart
-                .configure_series_labels()
-                .label_font(("sans-serif", LEGEND_FONT))
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw()
                 .map_err(|e| err(&e))?;
         }
+    }
+    // The markers' labels above the magnitude panel, each joined to its line by a thin rule.
+    let tick_font = ("sans-serif", TICK_FONT).into_font().color(&BLACK);
+    for ((((label, _), row), top), extent) in markers
+        .iter()
+        .zip(&rows)
+        .zip(upper_top.unwrap_or_default())
+        .zip(&extents)
+    {
+        let y_text = i32::try_from(TITLE + ROW * *row as u32).unwrap_or(0) + 2;
+        let (x_text, h) = if extent.2 {
+            (top.0 - 3, plotters::style::text_anchor::HPos::Right)
+        } else {
+            (top.0 + 3, plotters::style::text_anchor::HPos::Left)
+        };
+        let font = tick_font
+            .clone()
+            .pos(plotters::style::text_anchor::Pos::new(
+                h,
+                plotters::style::text_anchor::VPos::Top,
+            ));
+        root.draw(&Text::new(label.as_str(), (x_text, y_text), font))
+            .map_err(|e| err(&e))?;
+        root.draw(&PathElement::new(
+            vec![(top.0, y_text), (top.0, top.1)],
+            BLACK.mix(0.5).stroke_width(1),
+        ))
+        .map_err(|e| err(&e))?;
+    }
+    let legend_font = ("sans-serif", LEGEND_FONT).into_font().color(&BLACK);
+    for ((c, (x, row)), i) in curves.iter().zip(&legend_at).zip(0..) {
+        let colour = PALETTE[i % PALETTE.len()];
+        let y = i32::try_from(8 + ROW * row).unwrap_or(0);
+        let x = *x as i32;
+        foot.draw(&PathElement::new(
+            vec![(x, y + 10), (x + 36, y + 10)],
+            colour.stroke_width(3),
+        ))
+        .map_err(|e| err(&e))?;
+        foot.draw(&Text::new(c.0.as_str(), (x + 44, y), legend_font.clone()))
+            .map_err(|e| err(&e))?;
+    }
+    for (k, note) in notes.iter().enumerate() {
+        let y = i32::try_from(8 + ROW * (legend_rows + k as u32)).unwrap_or(0);
+        // A continuation line (indented in the note) is indented in the figure, where SVG would
+        // collapse the spaces.
+        let indent = if note.starts_with(' ') { 32 } else { 0 };
+        foot.draw(&Text::new(
+            note.trim_start(),
+            (MARGIN as i32 + 8 + indent, y),
+            legend_font.clone(),
+        ))
+        .map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))
 }
@@ -664,6 +1046,7 @@ mod tests {
     #[test]
     fn the_legend_goes_to_the_emptiest_corner() {
         let span = (0.0, 1.0, 0.0, 1.0);
+        const AREA: (f64, f64) = (780.0, 380.0);
         let rising: Vec<(f64, f64)> = (0..=100)
             .map(|i| (i as f64 / 100.0, i as f64 / 100.0))
             .collect();
@@ -671,18 +1054,18 @@ mod tests {
         let at = |p: SeriesLabelPosition| format!("{p:?}");
         // A rising curve crosses the upper-right and lower-left corners.
         assert_eq!(
-            at(legend_corner(&[("a", rising.clone())], &[], span)),
+            at(legend_corner(&[("a", rising.clone())], &[], span, AREA)),
             at(SeriesLabelPosition::UpperLeft)
         );
         // A falling one leaves the upper right free, the usual place.
         assert_eq!(
-            at(legend_corner(&[("a", falling.clone())], &[], span)),
+            at(legend_corner(&[("a", falling.clone())], &[], span, AREA)),
             at(SeriesLabelPosition::UpperRight)
         );
         // Both cross every corner; the middles of the sides are free, the right one first.
         let both = [("a", rising), ("b", falling)];
         assert_eq!(
-            at(legend_corner(&both, &[], span)),
+            at(legend_corner(&both, &[], span, AREA)),
             at(SeriesLabelPosition::MiddleRight)
         );
         // A level across the right half at mid-height takes that place: the left one is free.
@@ -692,7 +1075,7 @@ mod tests {
             x: Some((0.5, 1.0)),
         };
         assert_eq!(
-            at(legend_corner(&both, &[level], span)),
+            at(legend_corner(&both, &[level], span, AREA)),
             at(SeriesLabelPosition::MiddleLeft)
         );
     }
@@ -797,5 +1180,121 @@ mod tests {
             bode_plot(&path, "x", &at_rest, &[], &[]),
             Err(Error::NothingToPlot { .. })
         ));
+    }
+
+    #[test]
+    fn a_bode_curve_that_is_zero_everywhere_has_a_note_and_no_legend_entry() {
+        use crate::linear::{log_space, Linearization};
+        use nalgebra::{matrix, SVector};
+        // Two uncoupled oscillators: a force on the first does not reach the second, whose
+        // receptance is exactly zero (H = K_dyn⁻¹ e₀ with a diagonal K_dyn).
+        let lin = Linearization::<2> {
+            t: 0.0,
+            q: SVector::zeros(),
+            qd: SVector::zeros(),
+            qdd: SVector::zeros(),
+            mass: matrix![1.0, 0.0; 0.0, 1.0],
+            damping: matrix![0.02, 0.0; 0.0, 0.02],
+            stiffness: matrix![1.0, 0.0; 0.0, 4.0],
+        };
+        let h = lin
+            .frequency_response(0, &[0, 1], &log_space(0.1, 10.0, 200).unwrap())
+            .unwrap();
+        assert!(h.values[1].iter().all(|z| z.norm() == 0.0));
+        let (curves, notes) = bode_curves(&h, &["driven", "uncoupled"]).unwrap();
+        let names: Vec<&str> = curves.iter().map(|c| c.0.as_str()).collect();
+        assert_eq!(names, ["driven"]);
+        assert_eq!(notes[0], "not drawn: uncoupled");
+        assert!(notes[1].contains("|H| = 0 at every frequency"), "{notes:?}");
+        // In the figure the label appears once, in the note: no legend entry names it.
+        let path =
+            std::env::temp_dir().join(format!("lagrangian_bode_zero_{}.svg", std::process::id()));
+        let f1 = 1.0 / (2.0 * std::f64::consts::PI);
+        bode_plot(&path, "Uncoupled", &h, &["driven", "uncoupled"], &[f1]).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        let _ = std::fs::remove_file(&path);
+        assert_eq!(svg.matches("uncoupled").count(), 1, "{svg}");
+        assert_eq!(svg.matches(">\ndriven\n<").count(), 1, "{svg}");
+        // The marked frequency is labelled with its value (f = 1/2π Hz, three digits).
+        assert!(svg.contains("f1 = 0.159 Hz"), "{svg}");
+    }
+
+    #[test]
+    fn marker_labels_that_would_overlap_take_rows_of_their_own() {
+        assert_eq!(marker_label(2, 15.7), "f2 = 15.7 Hz");
+        assert_eq!(marker_label(1, 0.52345), "f1 = 0.523 Hz");
+        // Three labels 100 px wide: the second starts 50 px after the first (overlap), the
+        // third 200 px after it (free in the first row again).
+        let rows = label_rows(&[(100.0, 100.0), (150.0, 100.0), (300.0, 100.0)]);
+        assert_eq!(rows, [0, 1, 0]);
+        assert_eq!(label_rows(&[(0.0, 10.0), (17.0, 10.0)]), [0, 1]);
+        assert_eq!(label_rows(&[(0.0, 10.0), (18.0, 10.0)]), [0, 0]);
+    }
+
+    #[test]
+    fn the_level_patterns_read_apart() {
+        // Each pattern differs from every other in the pieces per period or by 3× or more in
+        // the length of its longest piece: long dashes, dots, dash-dots.
+        let shape = |p: &[(f64, f64)]| (p.len(), p.iter().map(|q| q.0).fold(0.0, f64::max));
+        for (i, a) in PATTERNS.iter().enumerate() {
+            for b in &PATTERNS[i + 1..] {
+                let ((na, la), (nb, lb)) = (shape(a), shape(b));
+                assert!(na != nb || la.max(lb) >= 3.0 * la.min(lb), "{a:?} {b:?}");
+            }
+        }
+        // The pieces of a line: the pattern repeated and the last piece cut at the end.
+        assert_eq!(
+            pattern_pieces(&[(16.0, 6.0)], 50.0),
+            [(0.0, 16.0), (22.0, 38.0), (44.0, 50.0)]
+        );
+        assert_eq!(
+            pattern_pieces(&[(12.0, 4.0), (2.5, 4.0)], 30.0),
+            [(0.0, 12.0), (16.0, 18.5), (22.5, 30.0)]
+        );
+        assert!(pattern_pieces(&[(0.0, 0.0)], 10.0).len() == 1);
+    }
+
+    #[test]
+    fn a_detail_panel_shows_the_window_and_refuses_an_empty_one() {
+        let path =
+            std::env::temp_dir().join(format!("lagrangian_detail_{}.svg", std::process::id()));
+        let curve: Vec<(f64, f64)> = (0..=1000)
+            .map(|i| i as f64 * 0.01)
+            .map(|t| (t, t.sin()))
+            .collect();
+        let level = Reference::Level {
+            label: "paper: mean",
+            y: 0.0,
+            x: None,
+        };
+        line_chart_with_detail(
+            &path,
+            "Sine",
+            "t [s]",
+            "y [m]",
+            &[("ours", curve.clone())],
+            std::slice::from_ref(&level),
+            (0.0, 0.1),
+        )
+        .unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        assert!(svg.contains("detail: t from 0 to 0.1 s"), "{svg}");
+        // The upper panel's legend names the level; the detail repeats no legend.
+        assert_eq!(svg.matches("paper: mean").count(), 1);
+        let _ = std::fs::remove_file(&path);
+        for window in [(20.0, 30.0), (0.1, 0.0), (f64::NAN, 1.0)] {
+            let e = line_chart_with_detail(
+                &path,
+                "Sine",
+                "t [s]",
+                "y",
+                &[("ours", curve.clone())],
+                &[],
+                window,
+            )
+            .unwrap_err();
+            assert!(matches!(e, Error::NothingToPlot { .. }), "{e:?}");
+        }
+        assert!(!path.exists());
     }
 }
