@@ -208,10 +208,11 @@ fn grid_ticks(values: &[f64], room: usize) -> Vec<(usize, String)> {
         .collect()
 }
 
-/// Writes a 900 × 640 SVG heat map of `c` to `path`: one cell per grid point, centred on its
-/// parameter values, coloured by viridis between the output's finite minimum and maximum
-/// (failed cases grey), with a colour bar of one step a pixel. The axes' ticks sit at the grid values (every one,
-/// or every k-th where they would not fit), labelled with those values.
+/// Writes a 900 × 640 SVG heat map of `c` to `path`: one cell per grid point, the cells equal
+/// and in the order of the parameters' values (whatever their spacing), coloured by viridis
+/// between the output's finite minimum and maximum (failed cases grey), with a colour bar of
+/// one step a pixel. The axes' ticks sit at the cells' centres, labelled with the grid values
+/// (every one, or every k-th where they would not fit).
 ///
 /// # Errors
 /// [`Error::OutputFile`] naming `path` if no value is finite or the file cannot be written.
