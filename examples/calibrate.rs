@@ -3,8 +3,9 @@
 //! on the exact sensitivities, and predicts others it did not use (held out).
 //!
 //! ```text
-//! cargo run --release --example calibrate                # all three fits, a few minutes
+//! cargo run --release --example calibrate                # start, rope and slew: about 2 min
 //! cargo run --release --example calibrate -- --only start
+//! cargo run --release --example calibrate -- --only brake # slow: see below
 //! ```
 //!
 //! Writes `target/calibrate/summary.json` (key `identification`: each fit's unknowns,
@@ -22,9 +23,11 @@
 //!    (57.3 rad/s, Fig. 13) and its mean over the slew (51 rad/s); held out: the slewing
 //!    mechanism's peak q̇₆ (57.3/i₂ rad/s, Fig. 15). Replaces the grid search (the lever ramp
 //!    0.12 s and the set-point 51.2 rad/s held).
-//! 4. **brake**: the slewing brake's torque and slip speed to Table 3's Δ after the brake
-//!    (258 N) and Table 2's k there (1.03): first the identifiability of the pair, then the
-//!    torque alone to Δ.
+//! 4. **brake** (only with `--only brake`): the slewing brake's torque and slip speed to
+//!    Table 3's Δ after the brake (258 N) and Table 2's k there (1.03), then the torque alone to
+//!    Δ. Each evaluation is a 40-s run with sensitivities through the brake's slip, which makes
+//!    the slewing motor stiff for Dopri5: a run takes minutes, and on a loaded machine the fit
+//!    did not finish within 25 minutes (issue 26: not yet reported).
 //!
 //! Uncertainty of a reported value: 1 % of it, the agreement this project's comparison tables
 //! ask of a reproduction; each interval is then the range of the unknown that keeps its fitted
@@ -347,7 +350,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         falls: p.falls,
     };
     let sc = m.scenario();
-    let run = |n: &str| cli.only.as_deref().is_none_or(|o| o == n);
+    // The brake fit runs only when asked for (see the header).
+    let run = |n: &str| match cli.only.as_deref() {
+        None => n != "brake",
+        Some(o) => o == n,
+    };
     let mut records = Vec::new();
     if run("start") {
         let holding = p.holding_torque();

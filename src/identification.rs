@@ -39,7 +39,7 @@
 //! use nalgebra::{DMatrix, DVector};
 //!
 //! // y = a·e^(−λt) at four times; the targets are the exact values for a = 2, λ = 0.5.
-//! let times = [0.0, 1.0, 2.0, 3.0];
+//! let times = [0.0_f64, 1.0, 2.0, 3.0];
 //! let targets: Vec<Target> = times
 //!     .iter()
 //!     .map(|&t| Target::new(format!("y({t})"), 2.0 * (-0.5 * t).exp(), 0.01))

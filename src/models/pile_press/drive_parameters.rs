@@ -35,7 +35,12 @@ pub const DRIVE_PARAMETER_NAMES: [&str; DRIVE_PARAMETERS] = [
     "slew_brake_slip_speed [rad/s]",
 ];
 
-/// The pile press with its drive and brake values as `p` (see the [module](self)).
+/// The pile press with its drive and brake values as `p` ([`DRIVE_PARAMETER_NAMES`]): eq. (23)'s
+/// `Q₁` and `Q₅` with these values, the motors' no-load speeds following a varied droop or
+/// relief torque as [`PilePress::new`] builds them (the pile starts in equilibrium and the
+/// commanded speeds are met at every `p`); T, U, Φ, the hoist brake and the bearing friction
+/// are the model's own. For the identification of the values the paper does not give
+/// (docs/sensitivities.md, `examples/calibrate.rs`).
 #[derive(Debug, Clone)]
 pub struct DriveParameters<'a> {
     model: &'a PilePress,
