@@ -25,9 +25,10 @@
 //!    0.12 s and the set-point 51.2 rad/s held).
 //! 4. **brake** (only with `--only brake`): the slewing brake's torque and slip speed to
 //!    Table 3's Δ after the brake (258 N) and Table 2's k there (1.03), then the torque alone to
-//!    Δ. Each evaluation is a 40-s run with sensitivities through the brake's slip, which makes
-//!    the slewing motor stiff for Dopri5: a run takes minutes, and on a loaded machine the fit
-//!    did not finish within 25 minutes (issue 26: not yet reported).
+//!    Δ. The runs start at the brake's engagement (the brake values act from there only) from
+//!    the model's own state, but each goes through the brake's slip, which makes the slewing
+//!    motor stiff for Dopri5: on a loaded machine the two fits did not finish within 20
+//!    minutes (from 0 s at rtol 1e-9: not within 25). Not yet reported (issue 26).
 //!
 //! Uncertainty of a reported value: 1 % of it, the agreement this project's comparison tables
 //! ask of a reproduction; each interval is then the range of the unknown that keeps its fitted
@@ -38,7 +39,7 @@ use lagrangian::identification::{
     identifiability, identify, predict, Experiment, FitOptions, HeldOutPrediction, Identification,
     Prediction, Target, Unknown,
 };
-use lagrangian::integrate::{Dopri5, Options, Problem, Solver};
+use lagrangian::integrate::{Dopri5, Options, Problem, SecondOrder, Solver};
 use lagrangian::models::pile_press::{
     DriveParameters, PilePress, PilePressParams, Scenario, DRIVE_PARAMETERS,
 };
@@ -115,12 +116,15 @@ enum Statistic {
 /// A fit's experiment: a sensitivity run of the drive parameters `idx` to `t_end`, and the
 /// statistics of each target.
 struct DriveExperiment<'a, M, const P: usize, const Q: usize> {
-    model: &'a PilePress,
     subset: Subset<'a, M, P, Q>,
     stats: Vec<Statistic>,
     t_end: f64,
     stops: Vec<f64>,
     rtol: f64,
+    /// Where the sensitivity runs start: `(t₀, q, q̇)`, the static state at 0, or the model's
+    /// own state at a time before which the unknowns do not act (their sensitivities are zero
+    /// there).
+    start: (f64, SVector<f64, 6>, SVector<f64, 6>),
     runs: usize,
 }
 
@@ -132,8 +136,8 @@ impl<M: Parametric<6, P>, const P: usize, const Q: usize> DriveExperiment<'_, M,
         self.runs += 1;
         let p = SVector::<f64, Q>::from_column_slice(theta);
         let sys = Sensitivities::<_, 6, Q, C>::with_parameters(&self.subset, p)?;
-        let (q0, qd0) = self.model.static_equilibrium();
-        let problem = Problem::new(0.0, sys.state(&q0, &qd0), self.t_end)?
+        let (t0, q0, qd0) = self.start;
+        let problem = Problem::new(t0, sys.state(&q0, &qd0), self.t_end)?
             .with_stop_times(&self.stops)?
             .dense_output(true);
         let opts = Options::default()
@@ -266,20 +270,56 @@ fn fit<M: Parametric<6, P>, const P: usize, const Q: usize>(
     unknowns: &[Unknown],
     fitted: Vec<(Statistic, Target)>,
     held: Vec<(Statistic, Target)>,
-    (t_end, rtol, max_evaluations): (f64, f64, usize),
+    (t_end, rtol, max_evaluations, acts_from): (f64, f64, usize, f64),
 ) -> Result<FitRecord, Error>
 where
     for<'a> DriveExperiment<'a, M, P, Q>: Experiment,
 {
-    let start = Instant::now();
-    let stops: Vec<f64> = m.stop_times().into_iter().filter(|t| *t < t_end).collect();
+    let clock = Instant::now();
+    let (q0, qd0) = m.static_equilibrium();
+    let start = if acts_from > 0.0 {
+        // The model's own run up to where the unknowns begin to act.
+        let before: Vec<f64> = m
+            .stop_times()
+            .into_iter()
+            .filter(|t| *t < acts_from)
+            .collect();
+        let problem = Problem::new(
+            0.0,
+            SecondOrder::<PilePress, 6>::state(&q0, &qd0),
+            acts_from,
+        )?
+        .with_stop_times(&before)?;
+        let opts = Options::default()
+            .rtol(1e-11)
+            .atol(1e-13)
+            .max_steps(50_000_000);
+        let sol = Dopri5::new(opts)?.solve(&SecondOrder::new(m), &problem)?;
+        let x = sol.final_state().ok_or(Error::invalid_option(
+            "acts_from",
+            acts_from,
+            "a time the run reaches",
+        ))?;
+        (
+            acts_from,
+            x.column(0).into_owned(),
+            x.column(1).into_owned(),
+        )
+    } else {
+        (0.0, q0, qd0)
+    };
+    let stops: Vec<f64> = m
+        .stop_times()
+        .into_iter()
+        .filter(|t| *t > start.0 && *t < t_end)
+        .collect();
     let mut e = DriveExperiment {
-        model: m,
         subset: Subset::new(drives, idx)?,
         stats: fitted.iter().map(|(s, _)| *s).collect(),
         t_end,
         stops: stops.clone(),
         rtol,
+        start,
         runs: 0,
     };
     let targets: Vec<Target> = fitted.iter().map(|(_, t)| t.clone()).collect();
@@ -292,12 +332,12 @@ where
     let (result, held_out) = match result {
         Ok(fit) => {
             let mut h = DriveExperiment {
-                model: m,
                 subset: Subset::new(drives, idx)?,
                 stats: held.iter().map(|(s, _)| *s).collect(),
                 t_end,
                 stops,
                 rtol,
+                start,
                 runs: 0,
             };
             let held_targets: Vec<Target> = held.iter().map(|(_, t)| t.clone()).collect();
@@ -332,7 +372,7 @@ where
         result,
         held_out,
         runs,
-        seconds: start.elapsed().as_secs_f64(),
+        seconds: clock.elapsed().as_secs_f64(),
     })
 }
 
@@ -374,7 +414,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 Statistic::Mean(rope, w),
                 target("Table 2: F_mean, start [N]", 7848.0)?,
             )],
-            (10.0, 1e-9, 200),
+            (10.0, 1e-9, 200, 0.0),
         )?);
     }
     if run("rope") {
@@ -426,7 +466,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         target("pile steady speed q̇₂ (Fig. 7) [m/s]", 0.162)?,
                     ),
                 ],
-                (sc.hoist_stop, 1e-9, 200),
+                (sc.hoist_stop, 1e-9, 200, 0.0),
             )?);
         }
     }
@@ -459,7 +499,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     57.3 / p.i2,
                 )?,
             )],
-            (sc.slew_stop, 1e-9, 200),
+            (sc.slew_stop, 1e-9, 200, 0.0),
         )?);
     }
     if run("brake") {
@@ -491,10 +531,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ],
             brake_rows()?,
             Vec::new(),
-            // 1e-7: a 40-s run with sensitivities costs tens of seconds (the brake's slip makes
-            // the motor stiff for Dopri5); Δ needs the force to ~0.1 N of 7 848 (1e-5), which
-            // 1e-7 keeps. At most 20 runs per fit.
-            (w.1, 1e-7, 20),
+            // The brake acts from its engagement only: the runs start there from the model's
+            // own state. 1e-7: the brake's slip makes the motor stiff for Dopri5; Δ needs the
+            // force to ~0.1 N of 7 848 (1e-5), which 1e-7 keeps. At most 20 runs per fit.
+            (w.1, 1e-7, 20, m.slew_brake().engage_time()),
         )?);
         let mut rows = brake_rows()?;
         let k_row = rows.pop().expect("two rows");
@@ -507,10 +547,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             &[Unknown::new(names[3], 400.0, (300.0, 5000.0))?],
             rows,
             vec![k_row],
-            // 1e-7: a 40-s run with sensitivities costs tens of seconds (the brake's slip makes
-            // the motor stiff for Dopri5); Δ needs the force to ~0.1 N of 7 848 (1e-5), which
-            // 1e-7 keeps. At most 20 runs per fit.
-            (w.1, 1e-7, 20),
+            // The brake acts from its engagement only: the runs start there from the model's
+            // own state. 1e-7: the brake's slip makes the motor stiff for Dopri5; Δ needs the
+            // force to ~0.1 N of 7 848 (1e-5), which 1e-7 keeps. At most 20 runs per fit.
+            (w.1, 1e-7, 20, m.slew_brake().engage_time()),
         )?);
     }
     std::fs::create_dir_all(&cli.out)?;
