@@ -157,9 +157,9 @@ pub enum Error {
         /// Why, and what to do.
         reason: String,
     },
-    /// A least-squares identification ([`identification`](crate::identification)) whose targets
-    /// cannot determine the unknowns: fewer targets than unknowns, or a combination of the
-    /// unknowns that moves no target (a singular value of the scaled sensitivity matrix below
+    /// A least-squares identification (`lagrangian::identification`, feature `identify`) whose
+    /// targets cannot determine the unknowns: fewer targets than unknowns, or a combination of
+    /// the unknowns that moves no target (a singular value of the scaled sensitivity matrix below
     /// the fit's threshold).
     IllPosedFit {
         /// The undetermined combination, as weights on the unknowns in units of their scales

@@ -1,7 +1,7 @@
 //! Machine models, each a plain implementation of [`Lagrangian`](crate::Lagrangian), and the
 //! drive, brake and friction characteristics they share.
 //!
-//! The two machines of the papers, [`pile_press`] and [`boom_lift`], are behind the default
+//! The two machines of the papers, `pile_press` and `boom_lift`, are behind the default
 //! feature `models`; [`drives`] is always there (a user's own models build on it).
 //!
 //! The models sit on top of the core: they use [`crate::profile`], [`crate::shaping`],
